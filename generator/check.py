@@ -1,0 +1,131 @@
+"""`vogen check`: verify a rendered dataset against its own `vogen.yaml`."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from generator.errors import UserError
+
+_PNG_KIND = {  # encoding prefix -> (channels, dtype)
+    "png rgb8": (3, np.uint8),
+    "png uint16": (1, np.uint16),
+    "png uint8": (1, np.uint8),
+}
+
+
+def _kind(encoding: str):
+    for prefix, kind in _PNG_KIND.items():
+        if encoding.startswith(prefix):
+            return kind
+    raise ValueError(f"unknown encoding {encoding!r}")
+
+
+def check_sequence(seq_dir: Path, deep: bool = True) -> list[str]:
+    """Problems found in one sequence folder (empty list = valid)."""
+    import cv2
+
+    from generator.writer import sha256_file
+    from vo import kitti
+
+    problems: list[str] = []
+    meta_path = seq_dir / "vogen.yaml"
+    if not meta_path.is_file():
+        return [f"{seq_dir}: no vogen.yaml (incomplete or not a vogen sequence)"]
+    try:
+        meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
+        frames = int(meta["frames"])
+        encodings = dict(meta["encodings"])
+        hashes = dict(meta["sha256"])
+        cam = meta["camera"]
+    except (yaml.YAMLError, KeyError, TypeError, ValueError) as e:
+        return [f"{meta_path}: unreadable metadata ({e})"]
+
+    for folder, encoding in encodings.items():
+        d = seq_dir / folder
+        names = sorted(p.name for p in d.glob("*.png")) if d.is_dir() else []
+        expected = [f"{i:06d}.png" for i in range(frames)]
+        if names != expected:
+            problems.append(f"{d}: expected {frames} frames 000000.png..{frames - 1:06d}.png, "
+                            f"found {len(names)}")
+            continue
+        channels, dtype = _kind(encoding)
+        for name in (names if deep else names[:1]):
+            img = cv2.imread(str(d / name), cv2.IMREAD_UNCHANGED)
+            if img is None:
+                problems.append(f"{d / name}: not a readable PNG")
+                continue
+            ch = 1 if img.ndim == 2 else img.shape[2]
+            if img.shape[:2] != (cam["height"], cam["width"]) or ch != channels or img.dtype != dtype:
+                problems.append(f"{d / name}: {img.shape} {img.dtype}, expected "
+                                f"{cam['height']}x{cam['width']}x{channels} {np.dtype(dtype).name}")
+
+    for rel, digest in hashes.items():
+        p = (seq_dir / rel).resolve() if rel.startswith("..") else seq_dir / rel
+        if not p.is_file():
+            problems.append(f"{p}: listed in vogen.yaml but missing")
+        elif sha256_file(p) != digest:
+            problems.append(f"{p}: sha256 differs from vogen.yaml (file changed)")
+
+    try:
+        calib = kitti.read_calib(seq_dir / "calib.txt")
+        P2 = calib["P2"]
+        if not np.allclose([P2[0, 0], P2[1, 1], P2[0, 2], P2[1, 2]],
+                           [cam["fx"], cam["fy"], cam["cx"], cam["cy"]], rtol=1e-9):
+            problems.append(f"{seq_dir / 'calib.txt'}: P2 disagrees with the camera in vogen.yaml")
+    except (OSError, kitti.KittiFormatError) as e:
+        problems.append(f"calib.txt: {e}")
+    try:
+        t = kitti.read_times(seq_dir / "times.txt")
+        if len(t) != frames:
+            problems.append(f"times.txt: {len(t)} timestamps for {frames} frames")
+        elif frames > 1 and not np.all(np.diff(t) > 0):
+            problems.append("times.txt: timestamps are not strictly increasing")
+    except (OSError, kitti.KittiFormatError) as e:
+        problems.append(f"times.txt: {e}")
+    try:
+        poses = kitti.read_poses((seq_dir / meta.get("poses_file", "")).resolve())
+        if len(poses) != frames:
+            problems.append(f"poses: {len(poses)} poses for {frames} frames")
+        if not np.allclose(poses[0], np.eye(4), atol=1e-9):
+            problems.append("poses: the first pose is not the identity")
+        R = poses[:, :3, :3]
+        err = np.abs(R @ np.swapaxes(R, 1, 2) - np.eye(3)).max()
+        if err > 1e-6:
+            problems.append(f"poses: rotations are not orthonormal (max deviation {err:.2e})")
+    except (OSError, kitti.KittiFormatError) as e:
+        problems.append(f"poses: {e}")
+    return problems
+
+
+def check_dataset_cli(root: str, sequence: str | None) -> None:
+    import sys
+
+    import click
+
+    root_p = Path(root)
+    seq_root = root_p / "sequences"
+    if not seq_root.is_dir():
+        raise UserError(f"{root} is not a KITTI-layout dataset (no sequences/ folder)")
+    if sequence is not None:
+        if not re.fullmatch(r"\d{2,4}", sequence) or not (seq_root / sequence).is_dir():
+            raise UserError(f"{root} has no sequence {sequence!r}")
+        seqs = [seq_root / sequence]
+    else:
+        seqs = sorted(p for p in seq_root.iterdir() if p.is_dir() and re.fullmatch(r"\d{2,4}", p.name))
+        if not seqs:
+            raise UserError(f"{seq_root} holds no sequence")
+    bad = 0
+    for seq in seqs:
+        problems = check_sequence(seq)
+        if problems:
+            bad += 1
+            click.echo(f"{seq.name}: {len(problems)} problem(s)")
+            for p in problems:
+                click.echo(f"  {p}")
+        else:
+            meta = yaml.safe_load((seq / "vogen.yaml").read_text(encoding="utf-8"))
+            click.echo(f"{seq.name}: ok ({meta['frames']} frames, {len(meta['sha256'])} files verified)")
+    sys.exit(1 if bad else 0)

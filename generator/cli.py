@@ -1,0 +1,106 @@
+"""The `vogen` command line. Thin: parse, then call into the library.
+
+Heavy modules (numpy, mujoco, pyrender, torch) are imported inside commands, so `vogen --help`
+answers at once.
+"""
+from __future__ import annotations
+
+import sys
+
+import click
+
+from generator import __version__
+from generator.errors import UserError
+
+
+def _fail(message: str) -> None:
+    click.echo(f"vogen: error: {message}", err=True)
+    sys.exit(2)
+
+
+class _Group(click.Group):
+    """Turns UserError (and the other expected failures) into one line and exit status 2."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except UserError as e:
+            _fail(str(e))
+        except KeyboardInterrupt:
+            _fail("interrupted")
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="vogen")
+def main():
+    """vogen: procedural driving sequences in the KITTI odometry format, and the VO kit that uses them."""
+
+
+@main.command()
+@click.option("--preset", default="town", show_default=True,
+              help="A preset name (town, suburb, highway) or a path to your own preset YAML.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the whole world.")
+@click.option("--frames", type=int, default=100, show_default=True, help="Number of frames.")
+@click.option("--fps", type=float, default=10.0, show_default=True, help="Frame rate (Hz).")
+@click.option("--width", type=int, default=1241, show_default=True)
+@click.option("--height", type=int, default=376, show_default=True)
+@click.option("--fx", type=float, default=None, help="Focal length x in pixels (default: KITTI 00 P2).")
+@click.option("--fy", type=float, default=None, help="Focal length y in pixels (default: = fx).")
+@click.option("--cx", type=float, default=None, help="Principal point x (default: KITTI 00, scaled).")
+@click.option("--cy", type=float, default=None, help="Principal point y (default: KITTI 00, scaled).")
+@click.option("--sequence", default="00", show_default=True, help="Sequence number NN.")
+@click.option("--out", "out_dir", default="out", show_default=True, type=click.Path(file_okay=False),
+              help="Dataset root; the sequence goes to OUT/sequences/NN.")
+@click.option("--overwrite", is_flag=True, help="Replace an existing sequence NN in OUT.")
+@click.option("--gl", type=click.Choice(["osmesa", "egl"]), default="osmesa", show_default=True,
+              help="OpenGL platform for headless rendering.")
+@click.option("--stereo/--no-stereo", default=True, show_default=True, help="Also render the right camera.")
+@click.option("--weather", default="clear", show_default=True,
+              help="Weather kind(s) applied over the renders (clear only in this version).")
+@click.option("--density", type=float, default=0.0, show_default=True, help="Weather density 0..100.")
+@click.option("--preview/--no-preview", default=True, show_default=True,
+              help="Write OUT/sequences/NN/preview.png, a mosaic of frames and label passes.")
+def render(**kwargs):
+    """Render a KITTI odometry sequence of a procedural town."""
+    from generator.pipeline import render_sequence_cli
+
+    render_sequence_cli(**kwargs)
+
+
+@main.command()
+@click.argument("root", type=click.Path())
+@click.option("--sequence", default=None, help="Check only sequence NN (default: all).")
+def check(root, sequence):
+    """Verify a rendered dataset: layout, counts, encodings and sha256 of every file."""
+    from generator.check import check_dataset_cli
+
+    check_dataset_cli(root, sequence)
+
+
+def _register_optional():
+    """Commands whose modules live elsewhere (vo/); registered lazily by name."""
+    from click import Command
+
+    class LazyCommand(Command):
+        def __init__(self, name, import_path, help_text):
+            super().__init__(name, help=help_text, context_settings={"ignore_unknown_options": True,
+                                                                     "allow_extra_args": True,
+                                                                     "help_option_names": []},
+                             add_help_option=False)
+            self.import_path = import_path
+
+        def invoke(self, ctx):
+            import importlib
+
+            mod_name, attr = self.import_path.split(":")
+            cmd = getattr(importlib.import_module(mod_name), attr)
+            return cmd.main(args=ctx.args, prog_name=f"vogen {self.name}", standalone_mode=True)
+
+    main.add_command(LazyCommand("eval", "vo.tools.eval_cli:eval_command",
+                                 "Evaluate trajectories: ATE, RPE and KITTI drift (matches evo and the devkit)."))
+
+
+_register_optional()
+
+if __name__ == "__main__":
+    main()

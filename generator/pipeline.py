@@ -1,0 +1,232 @@
+"""scene preset -> World -> Simulation -> Frames -> Writer: one `vogen render`."""
+from __future__ import annotations
+
+import os
+import re
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from generator import __version__
+from generator.errors import UserError
+
+# KITTI odometry sequence 00, P2 (the left colour camera), at 1241 x 376.
+KITTI_WIDTH, KITTI_HEIGHT = 1241, 376
+KITTI_FX, KITTI_CX, KITTI_CY = 718.856, 607.1928, 185.2157
+KITTI_BASELINE_M = 0.54
+CAMERA_HEIGHT_M = 1.65
+CAMERA_FORWARD_M = 0.8  # camera ahead of the body origin (roof front); any value is consistent
+WEATHER_KINDS = ("clear",)
+
+
+@dataclass
+class RenderOptions:
+    preset: str = "town"
+    seed: int = 0
+    frames: int = 100
+    fps: float = 10.0
+    width: int = KITTI_WIDTH
+    height: int = KITTI_HEIGHT
+    fx: float | None = None
+    fy: float | None = None
+    cx: float | None = None
+    cy: float | None = None
+    sequence: str = "00"
+    out_dir: str = "out"
+    overwrite: bool = False
+    gl: str = "osmesa"
+    stereo: bool = True
+    weather: str = "clear"
+    density: float = 0.0
+    preview: bool = True
+    baseline_m: float = KITTI_BASELINE_M
+    height_m: float = CAMERA_HEIGHT_M
+    progress: bool = True
+    stage_times: dict = field(default_factory=dict)  # filled with seconds per stage (benchmarks)
+
+
+def resolve_camera(o: RenderOptions) -> dict:
+    """KITTI 00's intrinsics by default, scaled with the resolution when only that is changed."""
+    sx, sy = o.width / KITTI_WIDTH, o.height / KITTI_HEIGHT
+    fx = o.fx if o.fx is not None else KITTI_FX * sx
+    fy = o.fy if o.fy is not None else (fx if o.fx is not None else KITTI_FX * sy)
+    cx = o.cx if o.cx is not None else KITTI_CX * sx
+    cy = o.cy if o.cy is not None else KITTI_CY * sy
+    return {"width": o.width, "height": o.height, "fx": float(fx), "fy": float(fy), "cx": float(cx),
+            "cy": float(cy), "baseline_m": float(o.baseline_m), "height_m": float(o.height_m),
+            "forward_m": CAMERA_FORWARD_M}
+
+
+def validate(o: RenderOptions) -> None:
+    if o.frames <= 0:
+        raise UserError(f"--frames must be >= 1, got {o.frames}")
+    if o.fps <= 0:
+        raise UserError(f"--fps must be > 0, got {o.fps}")
+    if o.width <= 0 or o.height <= 0:
+        raise UserError(f"resolution must be at least 1x1, got {o.width}x{o.height}")
+    if o.width > 8192 or o.height > 8192:
+        raise UserError(f"resolution {o.width}x{o.height} is larger than the supported 8192x8192")
+    for name in ("fx", "fy"):
+        v = getattr(o, name)
+        if v is not None and v <= 0:
+            raise UserError(f"--{name} must be > 0, got {v}")
+    if not re.fullmatch(r"\d{2,4}", o.sequence):
+        raise UserError(f"--sequence must be 2 to 4 digits (KITTI style, e.g. 00), got {o.sequence!r}")
+    if o.weather not in WEATHER_KINDS:
+        raise UserError(f"weather {o.weather!r} is not available in this version (only: "
+                        f"{', '.join(WEATHER_KINDS)}); fog, rain and night come with the weather module")
+    if not 0 <= o.density <= 100:
+        raise UserError(f"--density must be within 0..100, got {o.density}")
+
+
+def prepare_output(o: RenderOptions) -> Path:
+    root = Path(o.out_dir)
+    if root.exists() and not root.is_dir():
+        raise UserError(f"output {root} exists and is not a folder")
+    seq_dir = root / "sequences" / o.sequence
+    if (seq_dir.exists() or (root / "poses" / f"{o.sequence}.txt").exists()) and not o.overwrite:
+        raise UserError(f"{root} already holds sequence {o.sequence}; pass --overwrite to replace it "
+                        f"or choose another --sequence/--out")
+    try:
+        (root / "sequences").mkdir(parents=True, exist_ok=True)
+        probe = root / "sequences" / f".write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        raise UserError(f"cannot write to output folder {root}: {e.strerror or e}") from None
+    return root
+
+
+def camera_rig(camera: dict) -> tuple[np.ndarray, np.ndarray]:
+    """T_body_cam (left, CV axes) and T_left_right: x right, y down, z forward for the cameras;
+    the body is x forward, y left, z up with its origin on the road."""
+    T = np.eye(4)
+    T[:3, :3] = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])  # columns: cam axes
+    T[:3, 3] = [camera["forward_m"], 0.0, camera["height_m"]]
+    T_lr = np.eye(4)
+    T_lr[0, 3] = camera["baseline_m"]
+    return T, T_lr
+
+
+def kitti_poses(T_world_cam: np.ndarray) -> np.ndarray:
+    """Camera-to-world poses in frame 0's camera coordinates (the first is the identity)."""
+    inv0 = np.linalg.inv(T_world_cam[0])
+    poses = inv0[None] @ T_world_cam
+    poses[0] = np.eye(4)
+    return poses
+
+
+def render_sequence(o: RenderOptions) -> Path:
+    """Render one sequence; returns its folder. Raises UserError on bad input."""
+    validate(o)
+    from scenes.presets import PresetError, load_preset
+
+    try:
+        preset = load_preset(o.preset)
+    except PresetError as e:
+        raise UserError(str(e)) from None
+    root = prepare_output(o)
+    camera = resolve_camera(o)
+
+    from generator.render import Renderer, configure_gl
+
+    configure_gl(o.gl)  # fails early and clearly when the GL library is missing
+
+    from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
+    from generator.simulation import simulate_ego
+    from generator.writer import SequenceWriter
+    from scenes.build import build_world
+    from vo import kitti
+
+    times = o.stage_times
+    t0 = time.perf_counter()
+    max_speed = float(preset.get("ego", {}).get("max_speed_mps", 30.0)) if isinstance(
+        preset.get("ego"), dict) else 30.0
+    world = build_world(preset, o.seed, min_route_length_m=o.frames / o.fps * max_speed * 1.2 + 200.0)
+    times["scene"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    try:
+        traj = simulate_ego(world.route, o.frames, o.fps, seed=o.seed, params=preset.get("simulation"))
+    except ValueError as e:
+        raise UserError(f"simulation: {e}") from None
+    times["simulation"] = time.perf_counter() - t0
+
+    T_body_cam, T_left_right = camera_rig(camera)
+    T_world_cam = traj.T_world_body @ T_body_cam
+    poses = kitti_poses(T_world_cam)
+
+    t0 = time.perf_counter()
+    renderer = Renderer(camera["width"], camera["height"], camera["fx"], camera["fy"], camera["cx"],
+                        camera["cy"], gl=o.gl)
+    renderer.load_world(world)
+    times["upload"] = time.perf_counter() - t0
+
+    writer = SequenceWriter(root, o.sequence, stereo=o.stereo, overwrite=o.overwrite)
+    preview_at = set(preview_indices(o.frames)) if o.preview else set()
+    rows = []
+    times["render"] = 0.0
+    times["write_wait"] = 0.0
+    try:
+        bar = _progress(o.frames, o.progress, f"render {o.preset} seed {o.seed}")
+        for k in range(o.frames):
+            t0 = time.perf_counter()
+            right = T_world_cam[k] @ T_left_right if o.stereo else None
+            frame = renderer.render_frame(T_world_cam[k], right)
+            t1 = time.perf_counter()
+            writer.write_frame(k, frame)
+            t2 = time.perf_counter()
+            times["render"] += t1 - t0
+            times["write_wait"] += t2 - t1
+            if k in preview_at:
+                rows.append(preview_row(frame))
+            bar.update(1)
+        bar.close()
+        t0 = time.perf_counter()
+        writer.flush()
+        if rows:
+            writer.write_file("preview.png", encode_png_rgb(mosaic(rows)))
+        meta = {
+            "vogen_version": __version__,
+            "seed": o.seed,
+            "preset": o.preset,
+            "sequence": o.sequence,
+            "fps": o.fps,
+            "camera": camera,
+            "gl": o.gl,
+            "stereo": o.stereo,
+            "scene": world.params,
+            "simulation": traj.params,
+            "weather": {"kind": o.weather, "density": o.density},
+            "random_streams": "numpy SeedSequence([seed, crc32(name)]) for scene, route, ego, traffic, weather",
+            "pose_convention": "left camera (image_2) to frame-0 camera, row-major 3x4, x right y down z forward",
+            "pixel_convention": "pixel (u, v) is the ray K^-1 (u, v, 1); integer u, v are pixel centres",
+        }
+        out = writer.finish(poses, traj.times, kitti.projection_matrices(
+            camera["fx"], camera["fy"], camera["cx"], camera["cy"], camera["baseline_m"]), meta)
+        times["finish"] = time.perf_counter() - t0
+    except BaseException:
+        writer.abort()
+        raise
+    finally:
+        renderer.close()
+    return out
+
+
+def _progress(total: int, enabled: bool, desc: str):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="frame", disable=not enabled, file=sys.stderr,
+                dynamic_ncols=True)
+
+
+def render_sequence_cli(**kwargs) -> None:
+    o = RenderOptions(**kwargs)
+    out = render_sequence(o)
+    import click
+
+    click.echo(f"wrote {o.frames} frames to {out}" + (f" (preview: {out / 'preview.png'})"
+                                                      if o.preview else ""))

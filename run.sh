@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# vogen's two entry points on a fresh Debian machine (root, Python 3.11, no GPU):
+#   bash run.sh demo [vogen render options]   set up, render the demo sequence into demo/, write its preview
+#   bash run.sh test [pytest options]         set up (with test needs) and run the test suite
+# Both are idempotent: set-up steps that are already done are skipped.
+set -euo pipefail
+cd "$(dirname "$0")"
+VENV=.venv
+PY="$VENV/bin/python"
+
+log() { printf '[run.sh] %s\n' "$*" >&2; }
+
+ensure_system() {
+  # OSMesa: pyrender's headless CPU rasteriser.
+  if ! ldconfig -p 2>/dev/null | grep -q 'libOSMesa\.so'; then
+    log "installing libosmesa6 (apt)"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq libosmesa6 >/dev/null
+  fi
+}
+
+ensure_python() {
+  local extras="$1" stamp want
+  [ -x "$PY" ] || { log "creating $VENV"; python3 -m venv "$VENV"; }
+  stamp="$VENV/.vogen-setup-$extras"
+  want=$(cat pyproject.toml run.sh | sha256sum | cut -d' ' -f1)
+  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+    return 0
+  fi
+  log "installing Python packages into $VENV (extras: $extras)"
+  "$PY" -m pip install -q --upgrade pip
+  # torch first, pinned: pip takes the CPU build from this machine's disk; an unpinned torch would
+  # pull a multi-GB CUDA build.
+  "$PY" -m pip install -q torch==2.13.0
+  if [ "$extras" = "test" ]; then
+    "$PY" -m pip install -q -e ".[test]"
+  else
+    "$PY" -m pip install -q -e .
+  fi
+  # pyrender 0.1.45 pins PyOpenGL 3.1.0, whose OSMesa binding lacks OSMesaCreateContextAttribs.
+  # 3.1.10 works; pip warns about the pin, which is expected.
+  "$PY" -m pip install -q PyOpenGL==3.1.10 2>&1 | grep -v -e "dependency conflicts" -e "requires PyOpenGL==3.1.0" -e "^WARNING: Location" >&2 || true
+  "$PY" -c "import pyrender, mujoco, cv2, colour, torch" \
+    || { log "set-up finished but imports fail; see the messages above"; exit 1; }
+  echo "$want" > "$stamp"
+}
+
+cmd="${1:-}"
+shift || true
+case "$cmd" in
+  demo)
+    ensure_system
+    ensure_python base
+    # demo/ belongs to this command: it is re-rendered on each run.
+    exec "$VENV/bin/vogen" render --preset town --seed 0 --frames 100 --out demo --overwrite "$@"
+    ;;
+  test)
+    ensure_system
+    ensure_python test
+    exec "$PY" -m pytest -q "$@"
+    ;;
+  *)
+    echo "usage: bash run.sh demo [vogen render options] | bash run.sh test [pytest options]" >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,1 @@
+"""What the world is: procedural roads, buildings, textures and presets. No rendering here."""
