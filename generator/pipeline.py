@@ -5,7 +5,7 @@ import os
 import re
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +20,7 @@ KITTI_BASELINE_M = 0.54
 CAMERA_HEIGHT_M = 1.65
 CAMERA_FORWARD_M = 0.8  # camera ahead of the body origin (roof front); any value is consistent
 WEATHER_KINDS = ("clear",)
+MAX_SPEED_MPS = 36.0
 
 
 @dataclass
@@ -136,22 +137,21 @@ def render_sequence(o: RenderOptions) -> Path:
     configure_gl(o.gl)  # fails early and clearly when the GL library is missing
 
     from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
-    from generator.simulation import simulate_ego
+    from generator.simulation import SimulationInputError, simulate_ego
     from generator.writer import SequenceWriter
     from scenes.build import build_world
     from vo import kitti
 
     times = o.stage_times
     t0 = time.perf_counter()
-    max_speed = float(preset.get("ego", {}).get("max_speed_mps", 30.0)) if isinstance(
-        preset.get("ego"), dict) else 30.0
-    world = build_world(preset, o.seed, min_route_length_m=o.frames / o.fps * max_speed * 1.2 + 200.0)
+    # Long enough for the drive at any preset's top speed (closed routes are lapped anyway).
+    world = build_world(preset, o.seed, min_route_length_m=o.frames / o.fps * MAX_SPEED_MPS + 200.0)
     times["scene"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     try:
         traj = simulate_ego(world.route, o.frames, o.fps, seed=o.seed, params=preset.get("simulation"))
-    except ValueError as e:
+    except SimulationInputError as e:
         raise UserError(f"simulation: {e}") from None
     times["simulation"] = time.perf_counter() - t0
 
@@ -208,6 +208,8 @@ def render_sequence(o: RenderOptions) -> Path:
         out = writer.finish(poses, traj.times, kitti.projection_matrices(
             camera["fx"], camera["fy"], camera["cx"], camera["cy"], camera["baseline_m"]), meta)
         times["finish"] = time.perf_counter() - t0
+        times["passes"] = dict(renderer.timings)
+        times["encode_threads"] = writer.encode_seconds
     except BaseException:
         writer.abort()
         raise

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes.util
 import os
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,13 +91,14 @@ class Renderer:
         self._label = self._make_context(msaa=False)
         self._actor_nodes: dict[int, tuple] = {}  # actor_id -> (colour node, label node)
         self._dynamic_ids: set[int] = set()
+        self.timings: dict[str, float] = {}  # seconds per pass, accumulated (for benchmarks)
 
     # -- set-up -----------------------------------------------------------------------------------
     def _make_context(self, msaa: bool):
         pr = self.pr
         c = self.camera
         if msaa:
-            renderer = pr.OffscreenRenderer(c.width, c.height)
+            renderer = _colour_only_renderer(pr, c.width, c.height)
         else:
             renderer = _single_sample_renderer(pr, c.width, c.height)
         scene = pr.Scene(bg_color=[0, 0, 0, 1], ambient_light=[1, 1, 1])
@@ -158,7 +160,7 @@ class Renderer:
 
     def render_rgb(self, T_world_cam: np.ndarray) -> np.ndarray:
         rgb, _ = self._draw(self._colour, T_world_cam)
-        return np.ascontiguousarray(rgb[..., :3])
+        return rgb
 
     def render_labels(self, T_world_cam: np.ndarray) -> dict:
         """z-depth (float32 metres, 0 where nothing was hit), semantic (uint8), instance (uint16)."""
@@ -178,9 +180,18 @@ class Renderer:
     def render_frame(self, T_world_cam: np.ndarray, T_world_right: np.ndarray | None = None) -> dict:
         """Every pass of one frame: rgb, rgb_right, depth, semantic, instance, mask,
         background_rgb, background_depth."""
-        out = self.render(T_world_cam)
+        clock = time.perf_counter
+        t0 = clock()
+        out = self.render_labels(T_world_cam)
+        t1 = clock()
+        out["rgb"] = self.render_rgb(T_world_cam)
+        t2 = clock()
+        self._tick("labels_depth", t1 - t0)
+        self._tick("rgb_left", t2 - t1)
         if T_world_right is not None:
             out["rgb_right"] = self.render_rgb(T_world_right)
+            self._tick("rgb_right", clock() - t2)
+        t3 = clock()
         dynamic_ids = np.array(sorted(self._dynamic_ids), dtype=np.uint16)
         mask = np.isin(out["instance"], dynamic_ids) if len(dynamic_ids) else np.zeros(
             out["instance"].shape, dtype=bool)
@@ -194,11 +205,15 @@ class Renderer:
             finally:
                 for aid in self._dynamic_ids:
                     self.set_actor_visible(aid, True)
+            self._tick("background", clock() - t3)
         else:
             # No dynamic actor covers any pixel: the background render would be this very render.
             out["background_rgb"] = out["rgb"]
             out["background_depth"] = out["depth"]
         return out
+
+    def _tick(self, name: str, seconds: float) -> None:
+        self.timings[name] = self.timings.get(name, 0.0) + seconds
 
     def close(self) -> None:
         for ctx in (self._colour, self._label):
@@ -230,4 +245,26 @@ def _single_sample_renderer(pr, width: int, height: int):
             prr.glRenderbufferStorageMultisample = real
 
     inner._configure_main_framebuffer = configure_single_sample
+    return r
+
+
+def _colour_only_renderer(pr, width: int, height: int):
+    """An OffscreenRenderer (4x MSAA) that reads back only colour: the colour passes never need the
+    z-buffer, and pyrender's depth read and linearisation cost about as much as the draw itself."""
+    from OpenGL import GL
+
+    r = pr.OffscreenRenderer(width, height)
+    inner = r._renderer
+
+    def read_colour(scene, flags):
+        w, h = inner._main_fb_dims
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb_ms)
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, inner._main_fb)
+        GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb)
+        buf = GL.glReadPixels(0, 0, w, h, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
+        colour = np.frombuffer(buf, dtype=np.uint8).reshape(h, w, 3)
+        return np.ascontiguousarray(colour[::-1]), None
+
+    inner._read_main_framebuffer = read_colour
     return r

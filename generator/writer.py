@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
@@ -97,6 +98,7 @@ class SequenceWriter:
         self.overwrite = overwrite
         self.hashes: dict[str, str] = {}
         self.frames = 0
+        self._encode_times: list[float] = []  # per file, appended by the encoder threads
         self._pool = ThreadPoolExecutor(max_workers=workers)
         self._pending: list[Future] = []
         if self.stage.exists():
@@ -110,7 +112,14 @@ class SequenceWriter:
         self.hashes[rel] = hashlib.sha256(data).hexdigest()
 
     def _encode_and_write(self, rel: str, key: str, value: np.ndarray) -> None:
+        t0 = time.perf_counter()
         self._write_bytes(rel, _encode(key, value))
+        self._encode_times.append(time.perf_counter() - t0)  # list.append is atomic
+
+    @property
+    def encode_seconds(self) -> float:
+        """Encoding and writing time summed over the encoder threads (for benchmarks)."""
+        return float(sum(self._encode_times))
 
     def write_frame(self, index: int, frame: dict) -> None:
         """Queue every pass of frame `index` for encoding; bounded, so memory stays flat."""

@@ -1,0 +1,64 @@
+"""Render benchmark: frames per second of the whole `vogen render` pipeline at 1241x376 with every
+output written, the share of each stage, and peak memory for 100 and 1000 frames.
+
+    .venv/bin/python benchmarks/bench_render.py [--frames 100 1000] [--preset town]
+
+Each run is a separate process (peak RSS is per process), rendering into a temporary folder.
+Target on a 2-core machine: >= 5 frames/s for the default preset, memory flat in sequence length.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+
+CHILD = r"""
+import json, resource, sys, time
+from generator.pipeline import RenderOptions, render_sequence
+frames, preset, out = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+o = RenderOptions(preset=preset, frames=frames, out_dir=out, progress=False, preview=True)
+t0 = time.perf_counter()
+render_sequence(o)
+wall = time.perf_counter() - t0
+print(json.dumps({"wall": wall, "stages": o.stage_times,
+                  "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def run(frames: int, preset: str) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        r = subprocess.run([sys.executable, "-c", CHILD, str(frames), preset, tmp], capture_output=True,
+                           text=True)
+        if r.returncode != 0:
+            sys.exit(f"render failed:\n{r.stderr}")
+        return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, nargs="+", default=[100, 1000])
+    ap.add_argument("--preset", default="town")
+    args = ap.parse_args()
+    print(f"vogen render benchmark: preset {args.preset}, 1241x376, stereo, all outputs written")
+    for n in args.frames:
+        res = run(n, args.preset)
+        st = res["stages"]
+        loop = st["render"] + st["write_wait"]
+        print(f"\n{n} frames: wall {res['wall']:.1f} s, {n / res['wall']:.2f} frames/s overall, "
+              f"{n / loop:.2f} frames/s in the frame loop; peak RSS {res['maxrss_mb']:.0f} MB")
+        print(f"  set-up: scene {st['scene']:.2f} s, simulation {st['simulation']:.2f} s "
+              f"({n / max(st['simulation'], 1e-9):.0f} frames/s), GL upload {st['upload']:.2f} s, "
+              f"finish {st['finish']:.2f} s")
+        total = res["wall"]
+        print("  share of wall time (main thread):")
+        for name, sec in list(st["passes"].items()) + [("waiting for the encoder", st["write_wait"])]:
+            print(f"    {name:<24} {sec:7.2f} s  {100 * sec / total:5.1f} %  {1000 * sec / n:6.1f} ms/frame")
+        print(f"  PNG encoding + sha256 + write on 2 threads (overlaps rendering): {st['encode_threads']:.2f} s "
+              f"thread time, {1000 * st['encode_threads'] / n:.1f} ms/frame")
+
+
+if __name__ == "__main__":
+    main()
