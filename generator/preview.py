@@ -27,11 +27,12 @@ def colorize_instance(instance: np.ndarray) -> np.ndarray:
     return rgb
 
 
-def colorize_depth(depth: np.ndarray, max_m: float = 80.0) -> np.ndarray:
-    """Inverse-depth colour map (near = bright), black where there is no depth."""
+def colorize_depth(depth: np.ndarray, near_m: float = 2.0, far_m: float = 150.0) -> np.ndarray:
+    """Log-depth colour map (near = bright), black where there is no depth."""
     valid = depth > 0
     inv = np.zeros_like(depth, dtype=np.float32)
-    inv[valid] = np.clip(2.0 / np.maximum(depth[valid], 1e-3), 0, 1)  # 2 m -> 1, far -> 0
+    inv[valid] = np.clip(1.0 - np.log(np.maximum(depth[valid], near_m) / near_m) / np.log(far_m / near_m),
+                         0, 1)
     img = cv2.applyColorMap((inv * 255).astype(np.uint8), cv2.COLORMAP_MAGMA)[..., ::-1]
     img[~valid] = 0
     return img

@@ -107,7 +107,18 @@ class Renderer:
         # K^-1 (u, v, 1), the convention every consumer (warps, VO) assumes.
         cam = pr.IntrinsicsCamera(c.fx, c.fy, c.cx + 0.5, c.cy + 0.5, znear=c.znear, zfar=c.zfar)
         cam_node = scene.add(cam, pose=np.eye(4))
-        return {"renderer": renderer, "scene": scene, "cam": cam_node}
+        order: list = []  # mesh nodes in insertion order
+        # pyrender draws nodes in the order of a set (memory addresses), so where two surfaces tie in
+        # depth the winner changed from one process to the next. A fixed order makes renders
+        # byte-identical across runs.
+        renderer._renderer._sorted_mesh_nodes = lambda _scene: order
+        return {"renderer": renderer, "scene": scene, "cam": cam_node, "order": order}
+
+    @staticmethod
+    def _add_node(ctx, mesh, pose=None):
+        node = ctx["scene"].add(mesh, pose=np.eye(4) if pose is None else pose)
+        ctx["order"].append(node)
+        return node
 
     def _primitive(self, group: MeshGroup, labels: bool):
         pr = self.pr
@@ -132,7 +143,7 @@ class Renderer:
         self._colour["scene"].bg_color = sky
         for group in world.meshes:
             for ctx, labels in ((self._colour, False), (self._label, True)):
-                ctx["scene"].add(self.pr.Mesh([self._primitive(group, labels)], is_visible=True))
+                self._add_node(ctx, self.pr.Mesh([self._primitive(group, labels)]))
         for actor in world.actors:
             self.add_actor(actor)
 
@@ -140,7 +151,7 @@ class Renderer:
         nodes = []
         for ctx, labels in ((self._colour, False), (self._label, True)):
             mesh = self.pr.Mesh([self._primitive(g, labels) for g in actor.meshes])
-            nodes.append(ctx["scene"].add(mesh, pose=np.eye(4)))
+            nodes.append(self._add_node(ctx, mesh))
         self._actor_nodes[actor.actor_id] = tuple(nodes)
         if actor.dynamic:
             self._dynamic_ids.add(actor.actor_id)

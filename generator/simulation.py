@@ -1,0 +1,377 @@
+"""The ego car driven through the world in MuJoCo, sampled at the camera's frame rate.
+
+`simulate_ego(route, frames, fps, seed, params)` builds one MuJoCo model (ground + cars, see
+`build_model`), lets the car settle on its springs, then drives it along the route with a
+`RouteFollower` (pure pursuit + PI speed control on a planned speed profile) and returns the pose
+of the body frame at t = k / fps exactly.
+
+Body frame: x forward, y left, z up, origin on the ground below the chassis centre of mass (which is
+also the centre of the body box) when the car is at rest; it is rigidly attached to the chassis, so
+the body's pitch, roll and heave from the suspension are in the poses.
+
+Made to grow (issue 3): `build_model` takes any number of `CarSpec`s (each car's names carry its
+prefix), each car gets its own controller in `Simulation.agents`, and the ground is a `GroundSpec`
+(a plane today; a heightfield for rough roads plugs in there, the sphere tyres collide with both).
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from generator.controller import PathTrack, RouteFollower, plan_speed_profile, profile_duration
+from generator.vehicle import Command, VehicleHandle, resolve_vehicle, vehicle_mjcf
+from scenes.rng import stream
+from scenes.world import Route
+
+DEFAULT_PHYSICS = {
+    "timestep_s": 0.002,          # upper bound; the exact step divides the frame period
+    "integrator": "implicitfast",
+    "control_rate_hz": 100.0,     # controller update rate (an ECU rate), in whole physics steps
+    "settle_s": 1.5,              # at rest on the springs, brakes on, before t = 0
+}
+
+DEFAULT_CONTROLLER = {
+    "lookahead_min_m": 3.0,
+    "lookahead_time_s": 0.45,     # look-ahead = min + time * speed (pure pursuit)
+    "lookahead_max_m": 15.0,
+    "steer_rate_max_rad_s": 0.6,  # road-wheel steering rate limit (~ 500 deg/s at the wheel)
+    "speed_kp_per_s": 1.2,
+    "speed_ki_per_s2": 0.3,
+    "speed_integral_max_mps": 3.0,
+    "speed_preview_s": 0.3,
+    "curvature_smoothing_m": 2.0,
+    "profile_step_m": 0.5,
+    "curve_window_m": 4.0,        # a curve's speed holds within this distance of it
+}
+
+# A driver: the random stream "ego" draws the ones the caller does not give (always all, in this
+# order, so fixing one never moves another).
+DRIVER_RANGES = {
+    "cruise_factor": (0.80, 0.95),      # cruise speed as a share of the legal limit
+    "lat_accel_max_mps2": (2.0, 2.8),   # comfortable lateral acceleration in curves
+    "accel_mps2": (1.0, 1.8),           # comfortable acceleration
+    "decel_mps2": (1.5, 2.5),           # comfortable braking
+}
+DEFAULT_DRIVER_FIXED = {
+    "initial_speed_mps": 0.0,     # starts from rest by default
+    "start_s_m": 0.0,             # where along the route the car starts (its centre)
+    "stop_margin_m": 2.0,         # open routes: stop this far before the last point
+}
+
+
+@dataclass
+class EgoTrajectory:
+    times: np.ndarray               # (F,) seconds from 0, exactly k / fps
+    T_world_body: np.ndarray        # (F, 4, 4) float64 pose of the body frame in the world
+    speed_mps: np.ndarray           # (F,) forward speed of the body origin
+    yaw_rate: np.ndarray            # (F,) rad/s about world z (positive = turning left)
+    params: dict = field(default_factory=dict)  # every resolved parameter (for vogen.yaml)
+
+
+class SimulationInputError(ValueError):
+    """Bad input to the simulation (a ValueError with a one-line message)."""
+
+
+# ---------------------------------------------------------------------------------------------
+# The model: ground + cars
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class GroundSpec:
+    """The road surface. "plane" = flat road at z = 0. A heightfield (rough roads, issue 3) goes
+    here: kind "hfield" with its height grid, emitted as an <hfield> asset + geom."""
+    kind: str = "plane"
+    friction: float = 1.0
+    size_m: float = 0.0              # 0 = infinite plane
+
+
+@dataclass
+class CarSpec:
+    prefix: str                      # "ego", later "car1", "car2", ...
+    params: dict                     # resolved vehicle parameters (resolve_vehicle)
+    x: float
+    y: float
+    yaw: float
+    rgba: str = "0.7 0.1 0.1 1"
+    chassis_collides: bool = False   # car-car contact (traffic), off for a lone ego
+
+
+def build_model_xml(cars: list[CarSpec], ground: GroundSpec, timestep: float, integrator: str) -> str:
+    if ground.kind != "plane":
+        raise ValueError(f"unsupported ground {ground.kind!r} (only 'plane' so far)")
+    parts = {"worldbody": [], "tendon": [], "actuator": []}
+    for c in cars:
+        for k, v in vehicle_mjcf(c.prefix, c.params, c.x, c.y, c.yaw, c.rgba, c.chassis_collides).items():
+            parts[k].append(v)
+    size = ground.size_m or 0
+    return f"""<mujoco model="vogen">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{timestep!r}" integrator="{integrator}" gravity="0 0 -9.81"/>
+  <worldbody>
+    <geom name="ground" type="plane" size="{size!r} {size!r} 1" contype="0" conaffinity="1"
+          condim="3" friction="{ground.friction!r} 0.005 0.0001"/>
+{chr(10).join(parts["worldbody"])}
+  </worldbody>
+  <tendon>
+{chr(10).join(parts["tendon"])}
+  </tendon>
+  <actuator>
+{chr(10).join(parts["actuator"])}
+  </actuator>
+</mujoco>"""
+
+
+class Agent:
+    """One car in the simulation with the controller that drives it."""
+
+    def __init__(self, handle: VehicleHandle, controller):
+        self.handle, self.controller = handle, controller
+
+    def control(self, data, t: float) -> None:
+        st = self.handle.state(data, t)
+        self.handle.apply(data, self.controller.command(st), st)
+
+
+class Simulation:
+    """A MuJoCo model with its agents, stepped in whole frames at a fixed physics timestep."""
+
+    def __init__(self, xml: str, fps: float, timestep: float, control_every: int):
+        import mujoco
+
+        self._mj = mujoco
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.data = mujoco.MjData(self.model)
+        self.fps = fps
+        self.dt = timestep
+        self.substeps = int(round(1.0 / (fps * timestep)))
+        self.control_every = control_every
+        self.step_count = 0
+        self.agents: list[Agent] = []
+
+    def settle(self, seconds: float, handles: list[VehicleHandle]) -> None:
+        """Let every car sink onto its springs, brakes on, wheels straight (before t = 0)."""
+        d = self.data
+        hold = Command(0.0, 0.0, 1.0)
+        n = int(round(seconds / self.dt))
+        for _ in range(max(n // self.control_every, 1)):
+            for h in handles:
+                h.apply(d, hold, h.state(d, 0.0))
+            self._mj.mj_step(self.model, d, nstep=self.control_every)
+
+    def advance_frame(self) -> None:
+        """Step to the next frame instant, running every agent's controller at its rate."""
+        target = self.step_count + self.substeps
+        mj, m, d = self._mj, self.model, self.data
+        while self.step_count < target:
+            phase = self.step_count % self.control_every
+            if phase == 0:
+                t = self.step_count * self.dt
+                for a in self.agents:
+                    a.control(d, t)
+            n = min(target - self.step_count, self.control_every - phase)
+            mj.mj_step(m, d, nstep=n)
+            self.step_count += n
+
+
+# ---------------------------------------------------------------------------------------------
+# Parameters
+# ---------------------------------------------------------------------------------------------
+def _merge(section: str, defaults: dict, given: dict | None) -> dict:
+    out = dict(defaults)
+    for k, v in (given or {}).items():
+        if k not in out:
+            raise SimulationInputError(
+                f"unknown simulation parameter {section}.{k}; known: {', '.join(sorted(out))}")
+        out[k] = v
+    return out
+
+
+def resolve_params(seed: int, fps: float, params: dict | None) -> dict:
+    params = copy.deepcopy(params or {})
+    unknown = set(params) - {"physics", "vehicle", "controller", "driver"}
+    if unknown:
+        raise SimulationInputError(
+            f"unknown simulation parameter section(s) {sorted(unknown)}; known: physics, vehicle, controller, driver")
+    phys = _merge("physics", DEFAULT_PHYSICS, params.get("physics"))
+    ctrl = _merge("controller", DEFAULT_CONTROLLER, params.get("controller"))
+    rng = stream(seed, "ego")
+    drawn = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in DRIVER_RANGES.items()}
+    driver = _merge("driver", {**drawn, **DEFAULT_DRIVER_FIXED}, params.get("driver"))
+    try:
+        vehicle = resolve_vehicle(params.get("vehicle"))
+    except ValueError as e:
+        raise SimulationInputError(str(e)) from None
+    dt_max = float(phys["timestep_s"])
+    if not (math.isfinite(dt_max) and 0 < dt_max <= 0.01):
+        raise SimulationInputError(f"physics.timestep_s must be in (0, 0.01] s, got {phys['timestep_s']!r}")
+    substeps = max(int(math.ceil(1.0 / (fps * dt_max) - 1e-9)), 1)
+    dt = 1.0 / (fps * substeps)
+    rate = float(phys["control_rate_hz"])
+    if not (math.isfinite(rate) and rate > 0):
+        raise SimulationInputError(f"physics.control_rate_hz must be > 0, got {phys['control_rate_hz']!r}")
+    control_every = max(int(round(1.0 / (rate * dt))), 1)
+    phys.update(timestep_s=dt, substeps_per_frame=substeps, fps=float(fps), control_every_steps=control_every,
+                control_rate_hz=1.0 / (control_every * dt), ground="plane")
+    for k in ("accel_mps2", "decel_mps2", "lat_accel_max_mps2", "cruise_factor"):
+        if not float(driver[k]) > 0:
+            raise SimulationInputError(f"driver.{k} must be > 0, got {driver[k]!r}")
+    if float(driver["initial_speed_mps"]) < 0:
+        raise SimulationInputError("driver.initial_speed_mps must be >= 0")
+    return {"physics": phys, "vehicle": vehicle, "controller": ctrl, "driver": driver, "seed": int(seed)}
+
+
+# ---------------------------------------------------------------------------------------------
+# The ego drive
+# ---------------------------------------------------------------------------------------------
+def _check_route(route: Route) -> tuple[np.ndarray, np.ndarray]:
+    pts = np.asarray(route.points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2:
+        raise SimulationInputError(f"route.points must be a (P, 2) array with P >= 2, got shape {pts.shape}")
+    lim = np.asarray(route.speed_limit_mps, dtype=np.float64)
+    if lim.shape != (len(pts),):
+        raise SimulationInputError(
+            f"route.speed_limit_mps must have one value per point ({len(pts)}), got shape {lim.shape}")
+    if not (np.all(np.isfinite(pts)) and np.all(np.isfinite(lim))):
+        raise SimulationInputError("route points and speed limits must be finite")
+    if np.any(lim < 0):
+        raise SimulationInputError("route speed limits must be >= 0")
+    return pts, lim
+
+
+def simulate_ego(route: Route, frames: int, fps: float = 10.0, seed: int = 0, params: dict | None = None,
+                 progress=None) -> EgoTrajectory:
+    """Drive the ego car along `route` for `frames` frames sampled at `fps` (t = k / fps).
+
+    `params` overrides defaults per section: {"physics": {...}, "vehicle": {...}, "controller": {...},
+    "driver": {...}} (keys as in DEFAULT_PHYSICS, vehicle.DEFAULT_VEHICLE, DEFAULT_CONTROLLER,
+    DRIVER_RANGES / DEFAULT_DRIVER_FIXED); driver traits not given are drawn from `stream(seed, "ego")`.
+    `progress(n)` is called after each frame with the number of frames done.
+    Raises SimulationInputError (a ValueError) on bad input, including an open route too short for
+    `frames` at the planned speed (closed routes are lapped).
+    """
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames <= 0:
+        raise SimulationInputError(f"frames must be a positive integer, got {frames!r}")
+    try:
+        fps = float(fps)
+    except (TypeError, ValueError):
+        raise SimulationInputError(f"fps must be a positive number, got {fps!r}") from None
+    if not (math.isfinite(fps) and fps > 0):
+        raise SimulationInputError(f"fps must be a positive number, got {fps!r}")
+    frames = int(frames)
+    pts, lim = _check_route(route)
+    P = resolve_params(seed, fps, params)
+    phys, veh, ctrl, drv = P["physics"], P["vehicle"], P["controller"], P["driver"]
+    duration = (frames - 1) / fps
+
+    # --- the path, unrolled over enough laps, and the planned speed profile
+    base = PathTrack(pts, route.closed, lim, laps=1, smoothing_m=ctrl["curvature_smoothing_m"])
+    s0 = float(drv["start_s_m"])
+    if route.closed:
+        s0 = s0 % base.lap_length
+    elif not 0 <= s0 < base.length:
+        raise SimulationInputError(f"driver.start_s_m={s0} is outside the route (0..{base.length:.1f} m)")
+    v_top = max(float(np.max(lim)) * float(drv["cruise_factor"]), float(drv["initial_speed_mps"]), 0.1)
+    if route.closed:
+        need = s0 + (duration + 5.0) * v_top + 50.0
+        laps = int(math.ceil(need / base.lap_length)) + 1
+        track = PathTrack(pts, True, lim, laps=laps, smoothing_m=ctrl["curvature_smoothing_m"])
+        stop_at = None
+    else:
+        track = base
+        stop_at = track.length - float(drv["stop_margin_m"])
+        if stop_at <= s0 + 1.0:
+            raise SimulationInputError(
+                f"route too short: the open route is {track.length:.1f} m long, no room to drive from "
+                f"start_s_m={s0:.1f} and stop {drv['stop_margin_m']} m before its end")
+    ps, pv = plan_speed_profile(track, float(drv["cruise_factor"]), float(drv["lat_accel_max_mps2"]),
+                                float(drv["accel_mps2"]), float(drv["decel_mps2"]),
+                                float(drv["initial_speed_mps"]), s0, stop_at, step_m=ctrl["profile_step_m"],
+                                curve_window_m=float(ctrl["curve_window_m"]))
+    if stop_at is not None:
+        t_plan = profile_duration(ps, pv)
+        if not np.isfinite(t_plan):
+            raise SimulationInputError(
+                "route too short: its speed limits bring the car to a stop before the end of the open route")
+        if not t_plan >= duration + 1.0:
+            extra = (duration + 1.0 - t_plan) * max(float(np.median(pv)), 1.0)
+            raise SimulationInputError(
+                f"route too short: the open route is {track.length:.1f} m long and the planned drive reaches "
+                f"its end in {t_plan:.1f} s, but {frames} frames at {fps:g} fps need {duration:.1f} s; "
+                f"give a route at least ~{track.length + extra:.0f} m long or fewer frames")
+    elif float(np.max(pv)) < 0.1:
+        raise SimulationInputError("the route's speed limits do not let the car move")
+
+    # --- the model: the ego at the start, heading along the route
+    start = track.point(s0)
+    ahead = track.point(min(s0 + 1.0, track.length))
+    yaw0 = math.atan2(ahead[1] - start[1], ahead[0] - start[0])
+    ego = CarSpec("ego", veh, float(start[0]), float(start[1]), yaw0)
+    xml = build_model_xml([ego], GroundSpec(friction=float(veh["tyre_friction"])),
+                          phys["timestep_s"], phys["integrator"])
+    sim = Simulation(xml, fps, phys["timestep_s"], phys["control_every_steps"])
+    handle = VehicleHandle(sim.model, "ego", veh)
+    sim.settle(float(phys["settle_s"]), [handle])
+
+    # body frame: level, on the ground below the centre of mass at rest -> fixed in the chassis
+    p_rest, R_rest = handle.pose(sim.data)
+    yaw_rest = math.atan2(R_rest[1, 0], R_rest[0, 0])
+    T_rest = _pose(p_rest, R_rest)
+    T_level = _pose(np.array([p_rest[0], p_rest[1], 0.0]), _rotz(yaw_rest))
+    T_chassis_body = np.linalg.inv(T_rest) @ T_level
+    P["body_frame"] = {
+        "origin_in_chassis_m": [float(v) for v in T_chassis_body[:3, 3]],
+        "rest_height_of_chassis_cg_m": float(p_rest[2]),
+        "note": "x forward, y left, z up; origin on the ground below the chassis centre of mass at rest",
+    }
+    if float(drv["initial_speed_mps"]) > 0:
+        _set_rolling(sim, handle, float(drv["initial_speed_mps"]), veh)
+    sim.data.time = 0.0
+
+    follower = RouteFollower(track, ps, pv, handle, ctrl, s0)
+    sim.agents.append(Agent(handle, follower))
+
+    T = np.empty((frames, 4, 4))
+    speed = np.empty(frames)
+    yaw_rate = np.empty(frames)
+    r_origin = T_chassis_body[:3, 3]
+    for k in range(frames):
+        if k:
+            sim.advance_frame()
+        pos, R = handle.pose(sim.data)
+        T[k] = _pose(pos, R) @ T_chassis_body
+        v, w = handle.velocity(sim.data)
+        v_o = v + np.cross(w, R @ r_origin)          # velocity of the body origin
+        fwd = T[k, :3, 0]
+        h = np.array([fwd[0], fwd[1]])
+        h /= max(np.linalg.norm(h), 1e-12)
+        speed[k] = h[0] * v_o[0] + h[1] * v_o[1]
+        yaw_rate[k] = w[2]
+        if progress is not None:
+            progress(k + 1)
+    times = np.arange(frames, dtype=np.float64) / fps
+    P["route"] = {"closed": bool(route.closed), "points": int(len(pts)), "length_m": float(base.lap_length),
+                  "laps_unrolled": int(track.laps), "planned_max_speed_mps": float(np.max(pv))}
+    return EgoTrajectory(times=times, T_world_body=T, speed_mps=speed, yaw_rate=yaw_rate, params=P)
+
+
+def _set_rolling(sim: Simulation, h: VehicleHandle, v0: float, veh: dict) -> None:
+    """Give the settled car a forward speed v0 (chassis and uprights move along, wheels roll)."""
+    d = sim.data
+    _, R = h.pose(d)
+    d.qvel[h.qvel_adr:h.qvel_adr + 3] = R[:, 0] * v0
+    d.qvel[h.spin_dof] = v0 / float(veh["wheel_radius_m"])
+    d.ctrl[h.brake_act] = 0.0
+
+
+def _rotz(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _pose(p: np.ndarray, R: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = p
+    return T

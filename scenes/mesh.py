@@ -1,0 +1,252 @@
+"""Geometry accumulation: primitives are added per material, lighting is baked, groups are merged.
+
+Every primitive gets its own vertices per flat face (so the baked shade is per face) except the
+smooth ones (foliage, hills) that pass per-vertex normals.
+"""
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+
+from scenes.world import MeshGroup
+
+
+class Lighting:
+    """Lambertian sun plus a hemispheric sky term, as an sRGB-domain multiplier."""
+
+    def __init__(self, sun_direction: np.ndarray, strength: float, ambient: float):
+        self.sun = np.asarray(sun_direction, np.float64) / np.linalg.norm(sun_direction)
+        self.strength = float(strength)
+        self.ambient = float(ambient)
+
+    def factor(self, normals: np.ndarray) -> np.ndarray:
+        n = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+        diffuse = np.clip(n @ self.sun, 0.0, None)
+        sky = 0.78 + 0.22 * n[:, 2]
+        return self.ambient * sky + self.strength * diffuse
+
+
+def cross2(a, b):
+    """z of the cross product of 2-D vectors (np.cross on 2-vectors is deprecated in NumPy 2)."""
+    a, b = np.asarray(a), np.asarray(b)
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    v = vertices[faces]
+    fn = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    vn = np.zeros_like(vertices)
+    for k in range(3):
+        np.add.at(vn, faces[:, k], fn)
+    return vn
+
+
+class MeshBuilder:
+    def __init__(self, lighting: Lighting):
+        self.lighting = lighting
+        self.parts: dict[str, list] = defaultdict(list)
+        self.textures: dict[str, np.ndarray | None] = {}
+        self.order: list[str] = []
+
+    def set_texture(self, material: str, texture: np.ndarray | None) -> None:
+        self.textures[material] = texture
+
+    def add(self, material: str, vertices, faces, uv, tint, semantic: int, instance: int = 0,
+            normals=None, shade_scale=None) -> None:
+        """Add triangles. `tint` is an RGB in 0..1 (3,) or per vertex (N, 3)."""
+        vertices = np.asarray(vertices, np.float64).reshape(-1, 3)
+        faces = np.asarray(faces, np.int64).reshape(-1, 3)
+        if len(faces) == 0:
+            return
+        uv = np.asarray(uv, np.float64).reshape(-1, 2)
+        if normals is None:
+            normals = vertex_normals(vertices, faces)
+        light = self.lighting.factor(np.asarray(normals, np.float64))
+        if shade_scale is not None:
+            light = light * shade_scale
+        tint = np.asarray(tint, np.float64)
+        shade = np.clip(np.rint(255.0 * light[:, None] * np.broadcast_to(tint, (len(vertices), 3))), 0, 255)
+        if material not in self.parts:
+            self.order.append(material)
+        self.parts[material].append((vertices, faces, uv, shade.astype(np.uint8),
+                                     np.full(len(vertices), semantic, np.uint8),
+                                     np.full(len(vertices), instance, np.uint16)))
+
+    # --- primitives ------------------------------------------------------------------------
+    def quad(self, material, p, uv, tint, semantic, instance=0):
+        """p: (4, 3) corners counter-clockwise seen from the front; uv: (4, 2)."""
+        self.add(material, p, [[0, 1, 2], [0, 2, 3]], uv, tint, semantic, instance)
+
+    def quads(self, material, p, uv, tint, semantic, instance=0):
+        """Many quads at once: p (Q, 4, 3), uv (Q, 4, 2), tint (3,) or (Q, 3)."""
+        p = np.asarray(p, np.float64).reshape(-1, 4, 3)
+        q = len(p)
+        if q == 0:
+            return
+        base = (np.arange(q) * 4)[:, None]
+        faces = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=1).reshape(-1, 3)
+        tint = np.asarray(tint, np.float64)
+        if tint.ndim == 2:
+            tint = np.repeat(tint, 4, axis=0)
+        inst = np.asarray(instance)
+        if inst.ndim == 0:
+            self.add(material, p.reshape(-1, 3), faces, np.asarray(uv).reshape(-1, 2), tint, semantic,
+                     int(inst))
+        else:  # per quad instance ids
+            for i in np.unique(inst):
+                m = inst == i
+                self.quads(material, p[m], np.asarray(uv).reshape(-1, 4, 2)[m],
+                           tint[np.repeat(m, 4)] if tint.ndim == 2 else tint, semantic, int(i))
+
+    def box(self, material, center, size, yaw, tint, semantic, instance=0, uv_scale=1.0,
+            bottom=False, tints=None):
+        """An oriented box: center (x, y, z_bottom), size (length, width, height), yaw about z."""
+        cx, cy, z0 = center
+        L, W, H = size
+        c, s = np.cos(yaw), np.sin(yaw)
+        loc = np.array([[-L / 2, -W / 2], [L / 2, -W / 2], [L / 2, W / 2], [-L / 2, W / 2]])
+        xy = loc @ np.array([[c, s], [-s, c]]) + [cx, cy]
+        footprint_walls(self, material, xy, z0, z0 + H, tint, semantic, instance, uv_scale, tints=tints)
+        top = np.column_stack([xy, np.full(4, z0 + H)])
+        self.quad(material, top, xy * uv_scale, tint if tints is None else tints[-1], semantic, instance)
+        if bottom:
+            self.quad(material, top[::-1] - [0, 0, H], xy[::-1] * uv_scale, tint, semantic, instance)
+
+    def cylinder(self, material, base, radius, height, sides, tint, semantic, instance=0,
+                 top_radius=None, cap=True, smooth=True):
+        r1 = radius if top_radius is None else top_radius
+        a = np.linspace(0, 2 * np.pi, sides + 1)
+        ca, sa = np.cos(a), np.sin(a)
+        bx, by, bz = base
+        lo = np.column_stack([bx + radius * ca, by + radius * sa, np.full(sides + 1, bz)])
+        hi = np.column_stack([bx + r1 * ca, by + r1 * sa, np.full(sides + 1, bz + height)])
+        v = np.concatenate([lo, hi])
+        n = sides + 1
+        i = np.arange(sides)
+        faces = np.concatenate([np.column_stack([i, i + 1, n + i + 1]), np.column_stack([i, n + i + 1, n + i])])
+        u = a * max(radius, 0.05)
+        uv = np.concatenate([np.column_stack([u, np.zeros(n)]), np.column_stack([u, np.full(n, height)])])
+        normals = np.column_stack([np.concatenate([ca, ca]), np.concatenate([sa, sa]), np.zeros(2 * n)])
+        self.add(material, v, faces, uv, tint, semantic, instance, normals=normals if smooth else None)
+        if cap:
+            ring = hi[:-1]
+            center = np.array([[bx, by, bz + height]])
+            vv = np.concatenate([center, ring])
+            f = np.column_stack([np.zeros(sides, int), 1 + i, 1 + (i + 1) % sides])
+            self.add(material, vv, f, vv[:, :2], tint, semantic, instance)
+
+    # --- output ----------------------------------------------------------------------------
+    def groups(self) -> list[MeshGroup]:
+        out = []
+        for name in self.order:
+            parts = self.parts[name]
+            verts, faces, uvs, shades, sems, insts = [], [], [], [], [], []
+            offset = 0
+            for v, f, uv, sh, se, ins in parts:
+                verts.append(v)
+                faces.append(f + offset)
+                uvs.append(uv)
+                shades.append(sh)
+                sems.append(se)
+                insts.append(ins)
+                offset += len(v)
+            out.append(MeshGroup(
+                name=name,
+                vertices=np.concatenate(verts).astype(np.float32),
+                faces=np.concatenate(faces).astype(np.uint32),
+                uv=np.concatenate(uvs).astype(np.float32),
+                shade=np.concatenate(shades),
+                texture=self.textures.get(name),
+                semantic=np.concatenate(sems),
+                instance=np.concatenate(insts),
+            ))
+        return out
+
+
+def footprint_walls(mb: MeshBuilder, material, xy, z0, z1, tint, semantic, instance=0, uv_scale=1.0,
+                    u_period=None, v_period=None, tints=None):
+    """Vertical walls around a counter-clockwise polygon `xy` (K, 2), outward facing.
+
+    UVs: u = distance along the wall (m) / u_period, v = height above z0 / v_period."""
+    xy = np.asarray(xy, np.float64)
+    k = len(xy)
+    p = []
+    uvs = []
+    for i in range(k):
+        a, b = xy[i], xy[(i + 1) % k]
+        length = float(np.linalg.norm(b - a))
+        p.append([[a[0], a[1], z0], [b[0], b[1], z0], [b[0], b[1], z1], [a[0], a[1], z1]])
+        if u_period is None:
+            u1 = length * uv_scale
+        else:
+            u1 = max(1, round(length / u_period))
+        h = (z1 - z0) * uv_scale if v_period is None else (z1 - z0) / v_period
+        uvs.append([[0, 0], [u1, 0], [u1, h], [0, h]])
+    if tints is None:
+        mb.quads(material, p, uvs, tint, semantic, instance)
+    else:
+        mb.quads(material, p, uvs, np.asarray(tints[:k]), semantic, instance)
+
+
+def strip(mb: MeshBuilder, material, line, off_a, off_b, z_a, z_b, tint, semantic, instance=0,
+          uv_mode="world", closed=False, v0=0.0, uv_scale=1.0):
+    """A ribbon along a 2-D polyline between lateral offsets off_a and off_b (left positive).
+
+    uv_mode 'world': uv = world xy (planar, metres); 'along': u = lateral offset, v = arc length."""
+    line = np.asarray(line, np.float64)
+    if closed:
+        line = np.concatenate([line, line[:1]])
+    n = polyline_normals(line, closed)
+    a = line + n * off_a
+    b = line + n * off_b
+    m = len(line)
+    za = np.full(m, z_a) if np.isscalar(z_a) else np.asarray(z_a)
+    zb = np.full(m, z_b) if np.isscalar(z_b) else np.asarray(z_b)
+    v = np.concatenate([np.column_stack([a, za]), np.column_stack([b, zb])])
+    i = np.arange(m - 1)
+    # counter-clockwise seen from above when off_b > off_a (b is to the left of a)
+    faces = np.concatenate([np.column_stack([i, i + 1, m + i + 1]), np.column_stack([i, m + i + 1, m + i])])
+    if off_b < off_a:
+        faces = faces[:, ::-1]
+    if uv_mode == "world":
+        uv = v[:, :2] * uv_scale
+    else:
+        s = v0 + np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+        uv = np.concatenate([np.column_stack([np.full(m, off_a), s]), np.column_stack([np.full(m, off_b), s])])
+        uv = uv * uv_scale
+    mb.add(material, v, faces, uv, tint, semantic, instance)
+
+
+def polyline_normals(line: np.ndarray, closed: bool = False) -> np.ndarray:
+    """Left-pointing unit normals at each vertex (miter-free average of the adjacent segments)."""
+    d = np.diff(line, axis=0)
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    if closed:
+        # line[-1] == line[0]
+        t = np.concatenate([d[-1:], d])
+        t = t[:-1] + t[1:]
+        t = np.concatenate([t, t[:1]])
+    else:
+        t = np.concatenate([d[:1], d]) + np.concatenate([d, d[-1:]])
+    t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
+    return np.column_stack([-t[:, 1], t[:, 0]])
+
+
+def resample(line: np.ndarray, step: float, closed: bool = False) -> np.ndarray:
+    """Points at (at most) `step` spacing along a polyline; keeps the first point."""
+    line = np.asarray(line, np.float64)
+    if closed:
+        line = np.concatenate([line, line[:1]])
+    seg = np.linalg.norm(np.diff(line, axis=0), axis=1)
+    s = np.concatenate([[0], np.cumsum(seg)])
+    total = s[-1]
+    n = max(1, int(np.ceil(total / step)))
+    t = np.linspace(0, total, n + 1)
+    if closed:
+        t = t[:-1]
+    return np.column_stack([np.interp(t, s, line[:, 0]), np.interp(t, s, line[:, 1])])
+
+
+def arc_length(line: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
