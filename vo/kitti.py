@@ -44,19 +44,35 @@ def _parse_floats(path: Path, lineno: int, tokens: list[str], expected: int) -> 
 
 def read_poses(path: str | Path) -> np.ndarray:
     """Read a KITTI pose file into (N, 4, 4) float64. Strict: every line must hold 12 finite numbers."""
+    return read_poses_with_lines(path)[0]
+
+
+def read_poses_with_lines(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Like read_poses, plus the 1-based file line of each pose (blank lines are skipped).
+
+    A UTF-8 byte-order mark is ignored. Unlike the devkit's fscanf loop, a short line never merges
+    with the next one and a non-numeric token is an error naming the line, not an endless loop.
+    """
     path = Path(path)
-    rows = []
-    with open(path, encoding="utf-8", errors="replace") as f:
-        for lineno, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            rows.append(_parse_floats(path, lineno, line.split(), 12))
-    if not rows:
+    with open(path, encoding="utf-8-sig", errors="replace") as f:
+        lines = f.read().split("\n")        # universal newlines: the same numbering as iterating f
+    numbered = [(k, ln) for k, ln in enumerate(lines, 1) if ln.strip()]
+    if not numbered:
         raise KittiFormatError(f"{path}: empty pose file")
-    m = np.array(rows, dtype=np.float64).reshape(-1, 3, 4)
+    m = None
+    if all(len(ln.split()) == 12 for _, ln in numbered):      # fast path: numpy parses the numbers
+        try:
+            m = np.array(" ".join(ln for _, ln in numbered).split(), dtype=np.float64)
+        except ValueError:
+            m = None
+        if m is not None and not np.isfinite(m).all():
+            m = None
+    if m is None:                                              # slow path: find the bad line
+        m = np.array([_parse_floats(path, k, ln.split(), 12) for k, ln in numbered], dtype=np.float64)
+    m = m.reshape(-1, 3, 4)
     out = np.tile(np.eye(4), (len(m), 1, 1))
     out[:, :3, :] = m
-    return out
+    return out, np.array([k for k, _ in numbered], dtype=np.int64)
 
 
 def write_times(path: str | Path, times: np.ndarray) -> None:
