@@ -13,6 +13,7 @@ actor is in view of the camera it is, by construction, identical to the frame an
 """
 from __future__ import annotations
 
+import ctypes
 import ctypes.util
 import os
 import time
@@ -51,9 +52,34 @@ def _import_pyrender():
         configure_gl(os.environ.get("PYOPENGL_PLATFORM", "osmesa"))
     if not hasattr(np, "infty"):
         np.infty = np.inf  # pyrender 0.1.45 still uses np.infty, removed in NumPy 2
+    _stable_context_ids()
     import pyrender
 
     return pyrender
+
+
+def _stable_context_ids() -> None:
+    """Make PyOpenGL's context id hashable by value.
+
+    Under OSMesa/EGL, `OpenGL.contextdata.getContext()` returns a new ctypes pointer object on every
+    call, hashed by identity. pyrender keys its shader cache on it, so every draw compiled and leaked a
+    new shader program (about 10 MB and several ms per pass). Returning the pointer's address fixes both.
+    """
+    import OpenGL.contextdata as contextdata
+
+    if getattr(contextdata.getContext, "_vogen_stable", False):
+        return
+    original = contextdata.getContext
+
+    def get_context(context=None):
+        ctx = original(context)
+        try:
+            return ctypes.cast(ctx, ctypes.c_void_p).value or ctx
+        except (TypeError, ctypes.ArgumentError):
+            return ctx
+
+    get_context._vogen_stable = True
+    contextdata.getContext = get_context
 
 
 def encode_labels(semantic: np.ndarray, instance: np.ndarray) -> np.ndarray:

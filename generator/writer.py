@@ -111,9 +111,11 @@ class SequenceWriter:
             f.write(data)
         self.hashes[rel] = hashlib.sha256(data).hexdigest()
 
-    def _encode_and_write(self, rel: str, key: str, value: np.ndarray) -> None:
+    def _encode_and_write(self, rels: list[str], key: str, value: np.ndarray) -> None:
         t0 = time.perf_counter()
-        self._write_bytes(rel, _encode(key, value))
+        data = _encode(key, value)
+        for rel in rels:
+            self._write_bytes(rel, data)
         self._encode_times.append(time.perf_counter() - t0)  # list.append is atomic
 
     @property
@@ -122,14 +124,22 @@ class SequenceWriter:
         return float(sum(self._encode_times))
 
     def write_frame(self, index: int, frame: dict) -> None:
-        """Queue every pass of frame `index` for encoding; bounded, so memory stays flat."""
+        """Queue every pass of frame `index` for encoding; bounded, so memory stays flat.
+
+        A pass that is the very same array as another (the background of a frame without dynamic
+        actors is the frame itself) is encoded once and written twice."""
+        same: dict[tuple[int, str], list[str]] = {}
         for folder in self.folders:
             key = FOLDERS[folder][0]
-            rel = f"{folder}/{index:06d}.png"
-            self._pending.append(self._pool.submit(self._encode_and_write, rel, key, frame[key]))
+            kind = "depth" if "depth" in key else key if key in ("mask", "semantic", "instance") else "rgb"
+            same.setdefault((id(frame[key]), kind), []).append(folder)
+        for folders in same.values():
+            key = FOLDERS[folders[0]][0]
+            rels = [f"{folder}/{index:06d}.png" for folder in folders]
+            self._pending.append(self._pool.submit(self._encode_and_write, rels, key, frame[key]))
         self.frames = max(self.frames, index + 1)
         # Keep at most ~2 frames in flight: the renderer never runs far ahead of the disk.
-        limit = 2 * len(self.folders)
+        limit = 2 * len(same)
         while len(self._pending) > limit:
             self._pending.pop(0).result()
 

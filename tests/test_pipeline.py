@@ -50,7 +50,8 @@ def test_layout_and_encodings(town):
     assert depth.dtype == np.uint16 and depth.shape == (94, 310)
     sem = read_png(seq / "semantic_2/000003.png")
     assert sem.dtype == np.uint8
-    assert ((sem == 10) == (depth == 0)).mean() > 0.99  # sky = no depth
+    assert (depth[sem == 10] == 0).all()  # sky has no depth
+    assert ((depth == 0) & (sem != 10)).mean() < 0.05  # the rest: only beyond 256 m
     assert read_png(seq / "instance_2/000003.png").dtype == np.uint16
     assert not read_png(seq / "mask_2/000003.png").any()  # no traffic yet
     assert np.array_equal(read_png(seq / "background_2/000003.png"), read_png(seq / "image_2/000003.png"))
