@@ -34,6 +34,9 @@ from vo import kitti
 
 DEPTH_SCALE = 256.0
 PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 1]
+# Colour: a fixed Paeth filter instead of libpng's adaptive choice: about a third faster to encode at
+# 2% larger files (measured on 1241x376 town frames).
+PNG_PARAMS_RGB = PNG_PARAMS + [cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_PAETH]
 
 # folder -> (key in the renderer's frame dict, encoding documented in vogen.yaml)
 FOLDERS = {
@@ -70,7 +73,8 @@ def _to_png_array(key: str, value: np.ndarray) -> np.ndarray:
 
 
 def _encode(key: str, value: np.ndarray) -> bytes:
-    ok, buf = cv2.imencode(".png", _to_png_array(key, value), PNG_PARAMS)
+    params = PNG_PARAMS_RGB if key in ("rgb", "rgb_right", "background_rgb") else PNG_PARAMS
+    ok, buf = cv2.imencode(".png", _to_png_array(key, value), params)
     if not ok:
         raise RuntimeError(f"PNG encoding failed for {key}")
     return buf.tobytes()
