@@ -77,6 +77,27 @@ def check(root, sequence):
     check_dataset_cli(root, sequence)
 
 
+@main.group()
+def bench():
+    """Benchmarks: frozen-seed regression (robustness grids come with the robustness module)."""
+
+
+@bench.command()
+@click.option("--cases", "cases_path", type=click.Path(dir_okay=False), default=None,
+              help="Frozen cases YAML (default: benchmarks/frozen/cases.yaml).")
+@click.option("--case", "only", multiple=True, help="Run only this case (repeatable).")
+@click.option("--update", is_flag=True, help="Re-freeze the cases on purpose and say what moved.")
+def regress(cases_path, only, update):
+    """Re-render frozen cases and report every file that changed (exit 1 on any change)."""
+    from pathlib import Path
+
+    from benchmarks.regress import FROZEN_DIR, run_regress
+
+    changed = run_regress(Path(cases_path) if cases_path else FROZEN_DIR / "cases.yaml", update=update,
+                          only=list(only) or None, echo=click.echo)
+    sys.exit(1 if changed else 0)
+
+
 def _register_optional():
     """Commands whose modules live elsewhere (vo/); registered lazily by name."""
     from click import Command
@@ -98,6 +119,12 @@ def _register_optional():
 
     main.add_command(LazyCommand("eval", "vo.tools.eval_cli:eval_command",
                                  "Evaluate trajectories: ATE, RPE and KITTI drift (matches evo and the devkit)."))
+    main.add_command(LazyCommand("train", "vo.tools.train_cli:train_command",
+                                 "Train DeepVO on KITTI-layout sequences (checkpoints, losses CSV, --resume)."))
+    main.add_command(LazyCommand("predict", "vo.tools.predict_cli:predict_command",
+                                 "Predict a KITTI pose file with a DeepVO checkpoint."))
+    main.add_command(LazyCommand("vo-classic", "vo.tools.classic_cli:classic_command",
+                                 "Classical monocular VO (OpenCV KLT/ORB + essential matrix), metric scale."))
 
 
 _register_optional()

@@ -1,0 +1,1 @@
+"""Benchmarks: speed figures, frozen-seed regression and robustness grids (`vogen bench ...`)."""
