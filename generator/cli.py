@@ -79,7 +79,24 @@ def check(root, sequence):
 
 @main.group()
 def bench():
-    """Benchmarks: frozen-seed regression (robustness grids come with the robustness module)."""
+    """Benchmarks: the robustness grid and frozen-seed regression."""
+
+
+@bench.command()
+@click.option("--config", type=click.Path(dir_okay=False), default=None,
+              help="Grid YAML (default: benchmarks/robustness.yaml).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="robustness", show_default=True,
+              help="Report folder; its cache/ keeps every step, so a rerun resumes.")
+def robustness(config, out_dir):
+    """Run the robustness grid: systems x conditions -> robustness.csv/.md and plots."""
+    from pathlib import Path
+
+    from benchmarks.robustness import DEFAULT_CONFIG, GridError, run_grid
+
+    try:
+        run_grid(Path(config) if config else DEFAULT_CONFIG, Path(out_dir), echo=click.echo)
+    except GridError as e:
+        raise UserError(str(e)) from None
 
 
 @bench.command()
