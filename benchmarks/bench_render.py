@@ -23,8 +23,9 @@ o = RenderOptions(preset=preset, frames=frames, out_dir=out, progress=False, pre
 t0 = time.perf_counter()
 render_sequence(o)
 wall = time.perf_counter() - t0
-print(json.dumps({"wall": wall, "stages": o.stage_times,
-                  "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+ru = resource.getrusage(resource.RUSAGE_SELF)
+print(json.dumps({"wall": wall, "stages": o.stage_times, "cpu": ru.ru_utime + ru.ru_stime,
+                  "maxrss_mb": ru.ru_maxrss / 1024}))
 """
 
 
@@ -49,6 +50,9 @@ def main() -> None:
         loop = st["render"] + st["write_wait"]
         print(f"\n{n} frames: wall {res['wall']:.1f} s, {n / res['wall']:.2f} frames/s overall, "
               f"{n / loop:.2f} frames/s in the frame loop; peak RSS {res['maxrss_mb']:.0f} MB")
+        print(f"  CPU time {res['cpu']:.1f} s = {1000 * res['cpu'] / n:.0f} ms/frame (all threads); "
+              f"on 2 otherwise idle cores that bounds the rate at {2 * n / res['cpu']:.1f} frames/s "
+              f"(the machine is shared: wall-clock rates drift with its load)")
         print(f"  set-up: scene {st['scene']:.2f} s, simulation {st['simulation']:.2f} s "
               f"({n / max(st['simulation'], 1e-9):.0f} frames/s), GL upload {st['upload']:.2f} s, "
               f"finish {st['finish']:.2f} s")
