@@ -36,7 +36,7 @@ def build_world(preset: str | dict = "town", seed: int = 0, min_route_length_m: 
 
     build = {"grid": layouts.grid, "curved": layouts.curved, "highway": layouts.highway}[p["layout"]]
     roads, route, info = build(p, rng, obj_rng, route_rng, mb, float(min_route_length_m))
-    layouts.surroundings(p, obj_rng, mb, route, info)
+    layouts.surroundings(p, obj_rng, mb, roads, info)
 
     groups = mb.groups()
     for g in groups:

@@ -200,7 +200,7 @@ def lane_markings(mb: MeshBuilder, p, line: np.ndarray):
     """Centre / lane / edge lines along one road centre line (both directions)."""
     r, mk = p["road"], p["markings"]
     lanes, lw = r["lanes_per_direction"], r["lane_width_m"]
-    med = r["median_m"] / 2
+    med = r["median_m"] / 2 if p["layout"] == "highway" else 0.0     # medians: highways only
     q = []
     style = {"dashed": (3.0, 6.0), "solid": (1.0, 0.0)}
     if mk["centre_line"] != "none" and med == 0:
@@ -240,16 +240,10 @@ def grid(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
     ch = r["curb_height_m"]
     rc = r["corner_radius_m"]
     nx, ny = b["x"], b["y"]
-    # grow the grid until a loop of the requested length fits
-    while True:
-        sx = np.round(rng.uniform(b["min_size_m"], b["max_size_m"], nx), 1)
-        sy = np.round(rng.uniform(b["min_size_m"], b["max_size_m"], ny), 1)
-        if 2 * (sx.sum() + sy.sum()) >= min_len or nx + ny >= 40:
-            break
-        if nx <= ny:
-            nx += 1
-        else:
-            ny += 1
+    # the town keeps the preset's size: a loop is lapped, so it need not be min_len long (it is when
+    # the town allows, see _grid_route)
+    sx = np.round(rng.uniform(b["min_size_m"], b["max_size_m"], nx), 1)
+    sy = np.round(rng.uniform(b["min_size_m"], b["max_size_m"], ny), 1)
     xs = np.concatenate([[0.0], np.cumsum(sx)])
     ys = np.concatenate([[0.0], np.cumsum(sy)])
     xs -= np.round(xs[-1] / 2, 1)
@@ -320,25 +314,26 @@ def grid(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
 
     # blocks: sidewalk ring with a curb, a lot, buildings along the streets
     bs = p["buildings"]
-    style = bs["style"]
     n_buildings = 0
     for i in range(len(xe) - 1):
         for j in range(len(ye) - 1):
             x0, x1, y0, y1 = xe[i] + w, xe[i + 1] - w, ye[j] + w, ye[j + 1] - w
             outer = rounded_rect(x0, y0, x1, y1, rc)
             inner = rounded_rect(x0 + sw, y0 + sw, x1 - sw, y1 - sw, rc - sw)
+            # asphalt up to the sharp corner: fills the intersection's corners outside the rounded curb
+            quad = [[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]]
+            mb.quad("asphalt", quad, np.array(quad)[:, :2], asphalt_tint, ID["road"])
             if sw > 0:
                 ring_between(mb, "concrete", outer, inner, ch, (1.0, 1.0, 1.0), ID["sidewalk"])
+            if ch > 0:
                 curb_wall(mb, outer, 0.0, ch, (0.92, 0.92, 0.9))
             lot_grass = obj_rng.random() < 0.5
             fan(mb, "grass" if lot_grass else "concrete", inner, ch, (0.9, 0.95, 0.9) if lot_grass else (0.8, 0.8, 0.8),
                 ID["terrain"] if lot_grass else ID["sidewalk"])
             # which sides face a real street (south, east, north, west): inner grid lines only
-            inner_x = 1 <= i <= nx
-            inner_y = 1 <= j <= ny
             street = [1 <= j <= ny + 1, i + 1 <= nx + 1, j + 1 <= ny + 1, i >= 1]
             n_buildings += _block_buildings(mb, obj_rng, ids, (x0 + sw, y0 + sw, x1 - sw, y1 - sw), street, bs,
-                                            ch, outer_block=not (inner_x and inner_y))
+                                            ch)
             _block_furniture(mb, obj_rng, ids, p, (x0, y0, x1, y1), street, w)
 
     # parked cars in the parking strips, street lights and signs
@@ -367,21 +362,25 @@ def _axis_quad(vertical, c, lat, along, z=0.013):
     return [[a0, c + l0, z], [a1, c + l0, z], [a1, c + l1, z], [a0, c + l1, z]]
 
 
-def _block_buildings(mb, rng, ids, lot, street, bs, z0, outer_block):
+def _block_buildings(mb, rng, ids, lot, street, bs, z0):
     x0, y0, x1, y1 = lot
     W, H = x1 - x0, y1 - y0
     if W < 6 or H < 6:
         return 0
     style = bs["style"]
-    dmax = lambda span: max(4.0, span / 2 - 0.5)  # noqa: E731
+    # the setback and the depth must fit in half the lot (rows on opposite sides never meet)
+    sb = min(bs["setback_m"], max(0.0, min(W, H) / 2 - 0.5 - 4.0))
+
+    def dmax(span):
+        return max(3.0, span / 2 - 0.5 - sb)
+
     depth = [min(rng.uniform(bs["min_depth_m"], bs["max_depth_m"]), dmax(H)),
              min(rng.uniform(bs["min_depth_m"], bs["max_depth_m"]), dmax(W)),
              min(rng.uniform(bs["min_depth_m"], bs["max_depth_m"]), dmax(H)),
              min(rng.uniform(bs["min_depth_m"], bs["max_depth_m"]), dmax(W))]
-    sb = bs["setback_m"]
     base_h = rng.uniform(bs["min_height_m"], bs["max_height_m"])
     # sides counter-clockwise: south (west->east), east (south->north), north (east->west), west
-    ds, de, dn, dw = [d + sb for d in depth]
+    ds, dn = depth[0] + sb, depth[2] + sb
     sides = [((x0, y0 + sb), (x1, y0 + sb)),
              ((x1 - sb, y0 + ds), (x1 - sb, y1 - dn)),
              ((x1, y1 - sb), (x0, y1 - sb)),
@@ -408,8 +407,9 @@ def _block_buildings(mb, rng, ids, lot, street, bs, z0, outer_block):
             if style == "city":
                 h = max(ob.FLOOR_M * 2, round(h / ob.FLOOR_M) * ob.FLOOR_M)
             gap = 0.0 if style == "city" else rng.uniform(3.0, 8.0)
-            pa, pb = a + t * s, a + t * min(L, s + bw - gap)
-            if np.linalg.norm(pb - pa) > 3.0:
+            end = min(L, s + bw - gap)
+            pa, pb = a + t * s, a + t * end
+            if end - s > 3.0:                   # (a gap wider than the lot leaves it empty)
                 ob.building(mb, rng, pa, pb, depth[k], h, style, ids(), z0=z0,
                             storefront=style == "city" and rng.random() < bs["storefront_share"])
                 count += 1
@@ -448,7 +448,7 @@ def _block_furniture(mb, rng, ids, p, curb, street, w):
                 if rng.random() < tr["probability"]:
                     x, y = a + t * s + (np.array([np.cos(to_road), np.sin(to_road)]) * -0.3)
                     h = rng.uniform(tr["min_height_m"], tr["max_height_m"])
-                    ob.tree(mb, rng, x, y, p["road"]["curb_height_m"], h, ids())
+                    ob.tree(mb, rng, x, y, p["road"]["curb_height_m"], h, ids(), max_crown=max(1.5, sw - 0.6))
 
 
 def _grid_parked_cars(mb, rng, ids, p, xs, ys, xe, ye, w, carriage):
@@ -525,7 +525,7 @@ def _grid_route(p, rng, xs, ys, w, rc, carriage, lw, min_len):
         ci, cj = corners[c]
         di = -1 if ci == i1 else 1
         dj = -1 if cj == j1 else 1
-        prev, nxt = corners[c - 1], corners[(c + 1) % 4]
+        prev = corners[c - 1]
         # order the notch to follow the travel direction prev -> corner -> next
         if prev[0] == ci:       # coming along x = const
             seq = [(ci, cj + dj), (ci + di, cj + dj), (ci + di, cj)]
@@ -552,11 +552,13 @@ def _grid_route(p, rng, xs, ys, w, rc, carriage, lw, min_len):
 
 
 # --- surroundings (terrain, far ring, hills) --------------------------------------------------------
-def surroundings(p, rng, mb: MeshBuilder, route: Route, info: dict):
+def surroundings(p, rng, mb: MeshBuilder, roads: RoadGraph, info: dict):
+    """Terrain, the far ring of buildings (town) and hills. Depends on the road network only (never on
+    the route, which has its own random stream)."""
     g = p["ground"]
     ids = info["ids"]
-    pts = route.points
-    x0, y0, x1, y1 = info.get("extent", (pts[:, 0].min(), pts[:, 1].min(), pts[:, 0].max(), pts[:, 1].max()))
+    pts = np.concatenate([e.centerline for e in roads.edges])
+    x0, y0, x1, y1 = info["extent"]
     x0, y0 = min(x0, pts[:, 0].min()), min(y0, pts[:, 1].min())
     x1, y1 = max(x1, pts[:, 0].max()), max(y1, pts[:, 1].max())
     m = g["margin_m"]
@@ -585,7 +587,7 @@ def surroundings(p, rng, mb: MeshBuilder, route: Route, info: dict):
     # hills beyond everything: 300-650 m from the route, outside the built-up extent
     from scipy.spatial import cKDTree
 
-    tree = cKDTree(resample(pts, 10.0, closed=route.closed))
+    tree = cKDTree(np.concatenate([resample(e.centerline, 10.0) for e in roads.edges]))
     lo_d, hi_d = info.get("hill_band", (320.0, 650.0))
     ex0, ey0, ex1, ey1 = info.get("extent", (x0, y0, x1, y1))
     placed = 0
@@ -723,7 +725,7 @@ def _houses_along(mb, rng, ids, p, line, closed, clear: _Clearance, fps: _Footpr
     sw = r["sidewalk_width_m"]
     n = 0
     for side in (1, -1):
-        for s, c, t in _frontage(line, closed, lambda: rng.uniform(17.0, 26.0), rng):
+        for _, c, t in _frontage(line, closed, lambda: rng.uniform(17.0, 26.0), rng):
             if rng.random() > bs["frontage_fill"]:
                 continue
             nrm = np.array([-t[1], t[0]]) * side
@@ -762,10 +764,9 @@ def _houses_along(mb, rng, ids, p, line, closed, clear: _Clearance, fps: _Footpr
 def _street_trees_lights(mb, rng, ids, p, line, closed, clear, fps, w, own):
     r, tr = p["road"], p["trees"]
     sw = r["sidewalk_width_m"]
-    ch = r["curb_height_m"]
     spacing = p["street_lights"]["spacing_m"]
     if spacing > 0:
-        for k, (s, c, t) in enumerate(_frontage(line, closed, lambda: spacing, rng)):
+        for k, (_, c, t) in enumerate(_frontage(line, closed, lambda: spacing, rng)):
             side = 1 if k % 2 == 0 else -1
             nrm = np.array([-t[1], t[0]]) * side
             q = c + nrm * (w + max(0.5, min(0.7, sw / 2)))
@@ -773,7 +774,7 @@ def _street_trees_lights(mb, rng, ids, p, line, closed, clear, fps, w, own):
                 fps.add(q[0], q[1], 0.5)
                 ob.street_light(mb, q[0], q[1], float(np.arctan2(-nrm[1], -nrm[0])), ids())
     if tr["spacing_m"] > 0:
-        for s, c, t in _frontage(line, closed, lambda: tr["spacing_m"] * rng.uniform(0.8, 1.3), rng):
+        for _, c, t in _frontage(line, closed, lambda: tr["spacing_m"] * rng.uniform(0.8, 1.3), rng):
             for side in (1, -1):
                 if rng.random() > tr["probability"] * 0.6:
                     continue
@@ -783,7 +784,6 @@ def _street_trees_lights(mb, rng, ids, p, line, closed, clear, fps, w, own):
                     fps.add(q[0], q[1], 1.5)
                     ob.tree(mb, rng, q[0], q[1], 0.0 if sw <= 0 else -0.03,
                             rng.uniform(tr["min_height_m"], tr["max_height_m"]), ids())
-    del ch
 
 
 def _parked_along(mb, rng, ids, p, line, closed, clear, own, carriage):
@@ -799,7 +799,8 @@ def _parked_along(mb, rng, ids, p, line, closed, clear, own, carriage):
     nrm = polyline_normals(line)
     for side in (1, -1):                   # +1: left of the line's direction
         pos = rng.uniform(0, 8)
-        while pos < s[-1] - 6:
+        end = s[-1] - (14.0 if closed else 6.0)     # a loop's last car must not reach its first
+        while pos < end:
             if rng.random() < dens:
                 k = min(int(np.searchsorted(s, pos + 2.4)), len(line) - 1)
                 c = line[k] + nrm[k] * side * (carriage + pl / 2)
@@ -832,7 +833,7 @@ def curved(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
     carriage = lanes * lw
     w = carriage + r["parking_lane_m"]
     sw, ch = r["sidewalk_width_m"], r["curb_height_m"]
-    R0 = max(cp["radius_m"], 1.04 * min_len / (2 * np.pi))
+    R0 = cp["radius_m"]                # a loop is lapped: its size is the preset's, whatever min_len
     amp = np.array([rng.uniform(0.4, 1.0) / k for k in (2, 3, 4)]) * cp["wobble"]
     phase = rng.uniform(0, 2 * np.pi, 3)
     th = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
@@ -840,11 +841,9 @@ def curved(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
         rad = R0 * (1 + sum(a * np.cos(k * th + ph) for a, k, ph in zip(amp, (2, 3, 4), phase)))
         loop = np.column_stack([rad * np.cos(th), rad * np.sin(th)])
         loop = resample(loop, 1.0, closed=True)
-        if _curvature_radius(loop, True).min() >= 45.0 and arc_length(
-                np.concatenate([loop, loop[:1]]))[-1] >= 1.02 * min_len:
+        if _curvature_radius(loop, True).min() >= 45.0:
             break
         amp *= 0.8
-        R0 *= 1.02
     L_loop = arc_length(np.concatenate([loop, loop[:1]]))[-1]
 
     # side streets: spurs leaving the loop outwards or inwards, ending in a turning circle
@@ -909,7 +908,6 @@ def curved(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
 
     # geometry
     cul_r = w + 3.0
-    lines = [loop] + spurs
     clear = _Clearance([np.concatenate([loop, loop[:1]])] + spurs, [w] * (1 + len(spurs)))
     strip(mb, "asphalt", loop, -w, w, 0.0, 0.0, (1, 1, 1), ID["road"], closed=True)
     lane_markings(mb, p, np.concatenate([loop, loop[:1]]))
@@ -986,7 +984,6 @@ def curved(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
             "ids": ids, "clear": clear,
             "params": {"loop_mean_radius_m": float(R0), "side_streets_built": len(spurs), "buildings": n_b,
                        "parked_cars": n_cars}}
-    del lines
     return roads, route, info
 
 
@@ -1059,6 +1056,12 @@ def highway(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
     clear = _Clearance([line], [e + 1.0])
     fps = _Footprints()
     tr, bs = p["trees"], p["buildings"]
+    # overpasses: a road bridge across the highway, on piers, with embankments
+    n_bridges = 0
+    for pos in np.arange(lead + rng.uniform(150, 400), sl[-1] - lead, rng.uniform(700, 1100)):
+        k = min(int(np.searchsorted(sl, pos)), len(line) - 1)
+        _overpass(mb, rng, ids(), line[k], nrm[k], e, med, fps)
+        n_bridges += 1
     # noise barriers on some stretches
     n_walls = 0
     pos = rng.uniform(100, 400)
@@ -1073,6 +1076,28 @@ def highway(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
                     uv_panel=True)
         n_walls += 1
         pos += length + rng.uniform(300, 900)
+    # a few industrial buildings beyond the trees
+    n_b = 0
+    pos = obj_rng.uniform(50, 300)
+    while pos < sl[-1] - 50:
+        if obj_rng.random() < max(0.05, bs["frontage_fill"] * 4):
+            k = min(int(np.searchsorted(sl, pos)), len(line) - 1)
+            side = obj_rng.choice([-1, 1])
+            t = np.array([nrm[k][1], -nrm[k][0]])          # tangent
+            bw = obj_rng.uniform(bs["min_width_m"], bs["max_width_m"])
+            depth = obj_rng.uniform(bs["min_depth_m"], bs["max_depth_m"])
+            fc = line[k] + nrm[k] * side * (e + bs["setback_m"])
+            # the building extends to the left of a->b, i.e. away from the road
+            a, b = (fc - t * bw / 2, fc + t * bw / 2) if side > 0 else (fc + t * bw / 2, fc - t * bw / 2)
+            corners = np.array([a, b, b + nrm[k] * side * depth, a + nrm[k] * side * depth])
+            if clear.margin(corners)[0] < bs["setback_m"] * 0.8 or not fps.free(*(a + b) / 2, bw / 2):
+                pos += obj_rng.uniform(200, 600)
+                continue
+            fps.add(*((a + b) / 2 + nrm[k] * side * depth / 2), 0.5 * np.hypot(bw, depth) + 4.0)
+            ob.building(mb, obj_rng, a, b, depth, obj_rng.uniform(bs["min_height_m"], bs["max_height_m"]),
+                        "industrial", ids(), z0=0.0)
+            n_b += 1
+        pos += obj_rng.uniform(200, 600)
     # tree belts and forest edges
     n_trees = 0
     if tr["spacing_m"] > 0:
@@ -1091,34 +1116,14 @@ def highway(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
                 pos += tr["spacing_m"] * obj_rng.uniform(0.7, 1.4)
         if tr["roadside_belt"]:
             for side in (1, -1):
-                _forest_edge(mb, obj_rng, line, side, e + 40.0, tr)
-    # a few industrial buildings beyond the trees
-    n_b = 0
-    pos = obj_rng.uniform(50, 300)
-    while pos < sl[-1] - 50:
-        if obj_rng.random() < max(0.05, bs["frontage_fill"] * 4):
-            k = min(int(np.searchsorted(sl, pos)), len(line) - 1)
-            side = obj_rng.choice([-1, 1])
-            t = np.array([nrm[k][1], -nrm[k][0]])          # tangent
-            bw = obj_rng.uniform(bs["min_width_m"], bs["max_width_m"])
-            depth = obj_rng.uniform(bs["min_depth_m"], bs["max_depth_m"])
-            fc = line[k] + nrm[k] * side * (e + bs["setback_m"])
-            # the building extends to the left of a->b, i.e. away from the road
-            a, b = (fc - t * bw / 2, fc + t * bw / 2) if side > 0 else (fc + t * bw / 2, fc - t * bw / 2)
-            corners = np.array([a, b, b + nrm[k] * side * depth, a + nrm[k] * side * depth])
-            if clear.margin(corners)[0] < bs["setback_m"] * 0.8 or not fps.free(*(a + b) / 2, bw / 2):
-                pos += obj_rng.uniform(200, 600)
-                continue
-            fps.add(*((a + b) / 2 + nrm[k] * side * depth / 2), 0.5 * np.hypot(bw, depth))
-            ob.building(mb, obj_rng, a, b, depth, obj_rng.uniform(bs["min_height_m"], bs["max_height_m"]),
-                        "industrial", ids(), z0=0.0)
-            n_b += 1
-        pos += obj_rng.uniform(200, 600)
+                _forest_edge(mb, obj_rng, line, side, e + 40.0, tr, fps)
     # lights in the median, signs on the right
     if p["street_lights"]["spacing_m"] > 0 and med > 0:
         for pos in np.arange(30.0, sl[-1], p["street_lights"]["spacing_m"]):
             k = min(int(np.searchsorted(sl, pos)), len(line) - 1)
             q = line[k]
+            if not fps.free(q[0], q[1], 1.0):          # not through a bridge deck
+                continue
             lid = ids()
             ang = float(np.arctan2(nrm[k][1], nrm[k][0]))
             ob.street_light(mb, q[0], q[1], ang, lid, height=10.0, arm=2.5)
@@ -1148,8 +1153,68 @@ def highway(p, rng, obj_rng, route_rng, mb: MeshBuilder, min_len: float):
     info = {"extent": (*line.min(axis=0), *line.max(axis=0)), "route_length_m": route_length(route), "ids": ids,
             "clear": clear, "hill_band": (350.0, 700.0),
             "params": {"highway_length_m": float(sl[-1]), "noise_barriers": n_walls, "buildings": n_b,
+                       "overpasses": n_bridges,
                        "roadside_trees": n_trees, "parked_cars": 0}}
     return roads, route, info
+
+
+def _overpass(mb: MeshBuilder, rng, inst, c, n, e, med, fps: _Footprints):
+    """A two-lane road bridge crossing at right angles: deck 7 m up, piers, parapets, ramps."""
+    t = np.array([n[1], -n[0]])                # along the highway
+    half = e + 22.0                             # deck from -half to +half across
+    width = rng.uniform(9.0, 12.0)
+    z0, z1 = 6.2, 7.0
+    ramp = 55.0
+    tint = (0.86, 0.86, 0.84)
+    sem = ID["building"]                        # Cityscapes has no bridge trainId; it is construction
+
+    def P(a, b, z):                             # a: across (along n), b: along t
+        q = c + n * a + t * b
+        return [q[0], q[1], z]
+
+    w2 = width / 2
+    # deck: top (asphalt), bottom and sides (concrete)
+    mb.quad("asphalt", [P(-half, -w2, z1), P(half, -w2, z1), P(half, w2, z1), P(-half, w2, z1)][::-1]
+            if cross2(n, t) < 0 else [P(-half, -w2, z1), P(half, -w2, z1), P(half, w2, z1), P(-half, w2, z1)],
+            None or np.array([P(-half, -w2, 0), P(half, -w2, 0), P(half, w2, 0), P(-half, w2, 0)])[:, :2],
+            (1, 1, 1), ID["road"], 0)
+    box_c = c
+    L = 2 * half
+    yaw = float(np.arctan2(n[1], n[0]))
+    mb.box("concrete", (box_c[0], box_c[1], z0), (L, width, z1 - z0 - 0.02), yaw, tint, sem, inst, bottom=True)
+    # parapets
+    for side in (-1, 1):
+        q = c + t * side * (w2 - 0.15)
+        mb.box("concrete", (q[0], q[1], z1), (L, 0.3, 0.9), yaw, tint, sem, inst)
+    # piers: at the median and beyond both shoulders
+    piers = [0.0] if med > 0 else []
+    piers += [-(e + 3.0), e + 3.0]
+    for a in piers:
+        for b in (-w2 + 1.2, w2 - 1.2):
+            q = c + n * a + t * b
+            mb.box("concrete", (q[0], q[1], 0.0), (0.9, 0.9, z0), yaw, (0.8, 0.8, 0.78), sem, inst)
+    # ramps down to the ground at both ends (an earth-and-concrete wedge, asphalt on top)
+    for sgn in (-1, 1):
+        a0, a1 = sgn * half, sgn * (half + ramp)
+        top = [P(a0, -w2, z1), P(a1, -w2, 0.02), P(a1, w2, 0.02), P(a0, w2, z1)]
+        if sgn < 0:
+            top = [top[1], top[0], top[3], top[2]]
+        if np.cross(np.subtract(top[1], top[0]), np.subtract(top[2], top[0]))[2] < 0:
+            top = top[::-1]
+        mb.quad("asphalt", top, np.array(top)[:, :2], (1, 1, 1), ID["road"], 0)
+        for b in (-w2, w2):
+            tri = np.array([P(a0, b, -0.03), P(a1, b, -0.03), P(a0, b, z1)])
+            out = t * np.sign(b)
+            nn = np.cross(tri[1] - tri[0], tri[2] - tri[0])
+            if np.dot(nn[:2], out) < 0:
+                tri = tri[[0, 2, 1]]
+            mb.add("concrete", tri, [[0, 1, 2]], tri[:, :2] + tri[:, 2:] * 0, tint, sem, inst)
+        # end wall under the deck end (abutment)
+        q = c + n * sgn * (half - 0.4)
+        mb.box("concrete", (q[0], q[1], 0.0), (0.8, width, z0), yaw, tint, sem, inst)
+    for a in np.arange(-half - ramp, half + ramp, 6.0):
+        q = c + n * a
+        fps.add(q[0], q[1], w2 + 2.0)
 
 
 def _wall_faces(mb, base_a, base_b, z0, z1, face_side, material, tint, semantic, double=False, uv_panel=False):
@@ -1169,7 +1234,7 @@ def _wall_faces(mb, base_a, base_b, z0, z1, face_side, material, tint, semantic,
         mb.add(material, v, f[:, ::-1], uv, np.asarray(tint) * 0.85, semantic, 0)
 
 
-def _forest_edge(mb, rng, line, side, offset, tr):
+def _forest_edge(mb, rng, line, side, offset, tr, fps: _Footprints | None = None):
     """A continuous wall of forest (foliage-textured, ragged top) far off the road: cheap horizon."""
     base = resample(line, 6.0)
     n = polyline_normals(base)
@@ -1184,6 +1249,12 @@ def _forest_edge(mb, rng, line, side, offset, tr):
     s = arc_length(foot)
     uv = np.concatenate([np.column_stack([s, np.zeros(m)]), np.column_stack([s, h])])
     i = np.arange(m - 1)
+    if fps is not None and fps.c:
+        # leave gaps where something big (a building) stands
+        big = np.array([c for c in fps.c if c[2] > 6.0]).reshape(-1, 3)
+        if len(big):
+            d = np.hypot(foot[:-1, None, 0] - big[None, :, 0], foot[:-1, None, 1] - big[None, :, 1])
+            i = i[np.all(d > big[None, :, 2] + 12.0, axis=1)]
     f = np.concatenate([np.column_stack([i, m + i + 1, i + 1]), np.column_stack([i, m + i, m + i + 1])])
     if side > 0:
         f = f[:, ::-1]

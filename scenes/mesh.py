@@ -35,7 +35,10 @@ def cross2(a, b):
 
 def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     v = vertices[faces]
-    fn = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    a = v[:, 1] - v[:, 0]
+    b = v[:, 2] - v[:, 0]
+    fn = np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                          a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
     vn = np.zeros_like(vertices)
     for k in range(3):
         np.add.at(vn, faces[:, k], fn)
@@ -135,6 +138,16 @@ class MeshBuilder:
             vv = np.concatenate([center, ring])
             f = np.column_stack([np.zeros(sides, int), 1 + i, 1 + (i + 1) % sides])
             self.add(material, vv, f, vv[:, :2], tint, semantic, instance)
+
+    def add_template(self, template: dict, x: float, y: float, z: float, yaw: float, tints: dict,
+                     semantic: int, instance: int) -> None:
+        """Place a recorded template (see `Recorder`) rotated by yaw about z and moved to (x, y, z);
+        `tints` multiplies the recorded tint per material."""
+        c, s = np.cos(yaw), np.sin(yaw)
+        R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+        for material, (v, f, uv, tint, normals) in template.items():
+            t = tint * np.asarray(tints.get(material, (1.0, 1.0, 1.0)), np.float64)
+            self.add(material, v @ R.T + [x, y, z], f, uv, t, semantic, instance, normals=normals @ R.T)
 
     # --- output ----------------------------------------------------------------------------
     def groups(self) -> list[MeshGroup]:
@@ -250,3 +263,37 @@ def resample(line: np.ndarray, step: float, closed: bool = False) -> np.ndarray:
 
 def arc_length(line: np.ndarray) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+
+
+class Recorder(MeshBuilder):
+    """A MeshBuilder that records raw geometry (no lighting) to be placed many times later."""
+
+    def __init__(self):
+        super().__init__(Lighting(np.array([0, 0, 1.0]), 0.0, 1.0))
+        self.raw: dict[str, list] = defaultdict(list)
+
+    def add(self, material, vertices, faces, uv, tint, semantic, instance=0, normals=None, shade_scale=None):
+        vertices = np.asarray(vertices, np.float64).reshape(-1, 3)
+        faces = np.asarray(faces, np.int64).reshape(-1, 3)
+        if normals is None:
+            normals = vertex_normals(vertices, faces)
+        n = np.asarray(normals, np.float64)
+        n = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+        tint = np.broadcast_to(np.asarray(tint, np.float64), (len(vertices), 3)).copy()
+        self.raw[material].append((vertices, faces, np.asarray(uv, np.float64).reshape(-1, 2), tint, n))
+
+    def template(self) -> dict:
+        out = {}
+        for material, parts in self.raw.items():
+            vs, fs, uvs, ts, ns = [], [], [], [], []
+            off = 0
+            for v, f, uv, t, n in parts:
+                vs.append(v)
+                fs.append(f + off)
+                uvs.append(uv)
+                ts.append(t)
+                ns.append(n)
+                off += len(v)
+            out[material] = (np.concatenate(vs), np.concatenate(fs), np.concatenate(uvs), np.concatenate(ts),
+                             np.concatenate(ns))
+        return out

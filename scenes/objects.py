@@ -10,6 +10,7 @@ from scenes.mesh import MeshBuilder, cross2, footprint_walls
 from scenes.world import CITYSCAPES_TRAIN_IDS as ID
 
 FLOOR_M = 3.1
+CAR_MODELS = 8
 GROUND_FLOOR_M = 4.0
 
 CITY_COLOURS = {
@@ -146,18 +147,22 @@ def _house(mb, rng, a, b, n, depth, height, inst, z0):
     mb.quad("storefront", door, duv, (1, 1, 1), ID["building"], inst)
 
 
-def tree(mb: MeshBuilder, rng, x, y, z0, height, inst, detail=1):
+def tree(mb: MeshBuilder, rng, x, y, z0, height, inst, detail=1, max_crown=None):
     """A tree: a tapered trunk and 2-3 foliage blobs (detail=0: one coarse blob, for far rows)."""
     trunk_h = height * rng.uniform(0.35, 0.5)
     r = 0.08 + 0.014 * height
     mb.cylinder("bark", (x, y, z0), r, trunk_h + 0.8, 6, (1, 1, 1), ID["vegetation"], inst,
                 top_radius=r * 0.7, cap=False)
     crown_r = (height - trunk_h) * rng.uniform(0.42, 0.55)
+    if max_crown is not None:
+        crown_r = min(crown_r, max_crown)
     tint = np.array((1.0, 1.0, 1.0)) * rng.uniform(0.8, 1.15)
     tint[0] *= rng.uniform(0.85, 1.2)
     n_blobs = int(rng.integers(2, 4)) if detail else 1
-    for k in range(n_blobs):
+    for _ in range(n_blobs):
         off = rng.normal(0, crown_r * 0.3, 3)
+        if max_crown is not None:
+            off[:2] = np.clip(off[:2], -0.3 * max_crown, 0.3 * max_crown)
         off[2] = abs(off[2])
         rr = crown_r * rng.uniform(0.7, 1.0)
         c = np.array([x, y, z0 + trunk_h + crown_r * 0.9]) + off
@@ -253,11 +258,30 @@ def traffic_light(mb: MeshBuilder, x, y, facing_yaw, inst):
 
 
 def car(mb: MeshBuilder, rng, x, y, yaw, inst, z0=0.0):
-    """A parked car (x forward), ~4.4 m long."""
+    """A car (x forward); returns its size. The first CAR_MODELS cars added to a builder each get a
+    new model, later ones reuse one of those (geometry is instanced, the paint colour is per car)."""
+    models = mb.__dict__.setdefault("_car_models", [])
+    if len(models) < CAR_MODELS:
+        models.append(_car_model(rng))
+        template, L, W, H = models[-1]
+    else:
+        template, L, W, H = models[int(rng.integers(len(models)))]
+    col = np.array(CAR_COLOURS[int(rng.integers(len(CAR_COLOURS)))])
+    mb.add_template(template, x, y, z0, yaw, {"car_paint": col}, ID["car"], inst)
+    return L, W, H
+
+
+def _car_model(rng):
+    from scenes.mesh import Recorder
+
+    mb = Recorder()
     L = rng.uniform(3.9, 4.9)
     W = rng.uniform(1.7, 1.9)
     H = rng.uniform(1.4, 1.6)
-    col = np.array(CAR_COLOURS[int(rng.integers(len(CAR_COLOURS)))])
+    col = (1.0, 1.0, 1.0)
+    x = y = z0 = 0.0
+    yaw = 0.0
+    inst = 0
     c, s = np.cos(yaw), np.sin(yaw)
     R = np.array([[c, -s], [s, c]])
 
@@ -296,7 +320,7 @@ def car(mb: MeshBuilder, rng, x, y, yaw, inst, z0=0.0):
             lights.append([[*p0, z0 + zc - 0.07], [*p1, z0 + zc - 0.07], [*p1, z0 + zc + 0.07], [*p0, z0 + zc + 0.07]])
             cols.append(col)
     mb.quads("metal", lights, [[[0, 0], [1, 0], [1, 1], [0, 1]]] * 4, np.array(cols), ID["car"], inst)
-    return L, W, H
+    return mb.template(), L, W, H
 
 
 def _wheel(mb, x, y, z0, yaw, inst, r=0.32, w=0.22, sides=6, out=1.0):

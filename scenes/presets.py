@@ -127,6 +127,10 @@ SCHEMA: dict = {
             "ambient": _f(0, 1.5)},
 }
 
+# Optional sections passed through to other modules, which validate their contents:
+# `simulation` -> generator.simulation.resolve_params (physics, vehicle, controller, driver).
+PASSTHROUGH = {"simulation": ("physics", "vehicle", "controller", "driver")}
+
 # min <= max pairs checked after merging: (section, low key, high key)
 _ORDERED = [("blocks", "min_size_m", "max_size_m"), ("buildings", "min_height_m", "max_height_m"),
             ("buildings", "min_width_m", "max_width_m"), ("buildings", "min_depth_m", "max_depth_m"),
@@ -166,8 +170,23 @@ def _check_keys(data: dict, schema: dict, label: str, prefix: str = "") -> None:
     """Unknown keys and wrong nesting (values are checked after merging)."""
     for key, value in data.items():
         path = f"{prefix}{key}"
+        if not prefix and key in PASSTHROUGH:
+            allowed = PASSTHROUGH[key]
+            if not isinstance(value, dict):
+                raise PresetError(f"preset {label}: key {path!r}: expected a mapping of "
+                                  f"{', '.join(allowed)}, got {_show(value)}")
+            for sub, v in value.items():
+                if sub not in allowed:
+                    raise PresetError(f"preset {label}: key '{path}.{sub}': unknown key "
+                                      f"(known here: {', '.join(allowed)})")
+                if not isinstance(v, dict):
+                    raise PresetError(f"preset {label}: key '{path}.{sub}': expected a mapping, "
+                                      f"got {_show(v)}")
+            continue
         if not isinstance(key, str) or key not in schema:
             known = ", ".join(sorted(schema))
+            if not prefix:
+                known = ", ".join(sorted(set(schema) | set(PASSTHROUGH) | {"base"}))
             raise PresetError(f"preset {label}: key {path!r}: unknown key (known here: {known})")
         spec = schema[key]
         if isinstance(spec, dict):
@@ -206,6 +225,9 @@ def _validate(data: dict, schema: dict, label: str, prefix: str = "") -> dict:
             except ValueError:
                 raise PresetError(f"preset {label}: key {path!r}: expected {spec.describe()}, "
                                   f"got {_show(data[key])}") from None
+    if not prefix:
+        for key in PASSTHROUGH:
+            out[key] = copy.deepcopy(data.get(key, {}))
     for section, lo, hi in _ORDERED:
         if not prefix and out[section][lo] > out[section][hi]:
             raise PresetError(f"preset {label}: key '{section}.{lo}': must be <= "

@@ -15,11 +15,11 @@ import numpy as np
 
 def _noise(rng: np.random.Generator, size: int, sigma_px: float) -> np.ndarray:
     """Tileable Gaussian-filtered noise with zero mean and unit std."""
-    w = rng.standard_normal((size, size))
-    f = np.fft.fftfreq(size)
-    fx, fy = np.meshgrid(f, f)
-    g = np.exp(-2 * (np.pi * sigma_px) ** 2 * (fx ** 2 + fy ** 2))
-    n = np.real(np.fft.ifft2(np.fft.fft2(w) * g))
+    w = rng.standard_normal((size, size), dtype=np.float32)
+    k = -2 * (np.pi * sigma_px) ** 2
+    gy = np.exp(k * np.fft.fftfreq(size) ** 2)                  # the Gaussian is separable
+    gx = np.exp(k * np.fft.rfftfreq(size) ** 2)
+    n = np.fft.irfft2(np.fft.rfft2(w) * (gy[:, None] * gx[None, :]), s=(size, size))
     n -= n.mean()
     return n / max(n.std(), 1e-9)
 
@@ -45,19 +45,13 @@ def _u8(img) -> np.ndarray:
 
 
 def _wrap_draw(canvas: np.ndarray, draw) -> np.ndarray:
-    """Draw on a 3x3 tiled canvas and fold it back, so features crossing an edge wrap around."""
+    """Run `draw(img, dx, dy)` at the 9 wrap-around offsets, so features crossing an edge wrap."""
     h, w = canvas.shape[:2]
-    big = np.tile(canvas, (3, 3, 1) if canvas.ndim == 3 else (3, 3))
-    draw(big, w, h)
     out = canvas.copy()
-    # fold: the centre plus every shifted copy's changes
-    base = np.tile(canvas, (3, 3, 1) if canvas.ndim == 3 else (3, 3))
-    diff = big.astype(np.float64) - base
-    acc = np.zeros_like(diff[:h, :w])
-    for j in range(3):
-        for i in range(3):
-            acc += diff[j * h:(j + 1) * h, i * w:(i + 1) * w]
-    return np.clip(out + acc, 0, 255).astype(canvas.dtype)
+    for dy in (-h, 0, h):
+        for dx in (-w, 0, w):
+            draw(out, dx, dy)
+    return out
 
 
 def _rgb(gray, color):
@@ -88,18 +82,23 @@ def asphalt(rng, size=1024):
         patch[m] = rng.uniform(-22, -12)
     img += _blur(patch, 2.0)
 
-    def cracks(big, w, h):
-        for _ in range(int(rng.integers(6, 11))):
-            p = np.array([w + rng.uniform(0, w), h + rng.uniform(0, h)])
-            ang = rng.uniform(0, 2 * np.pi)
-            pts = [p.copy()]
-            for _ in range(int(rng.integers(15, 45))):
-                ang += rng.normal(0, 0.45)
-                p = p + 7.0 * np.array([np.cos(ang), np.sin(ang)])
-                pts.append(p.copy())
-            cv2.polylines(big, [np.round(np.array(pts)).astype(np.int32)], False,
-                          float(-rng.uniform(35, 55)), int(rng.integers(1, 3)), cv2.LINE_AA)
-    cr = _wrap_draw(np.zeros((size, size), np.float64) + 100, cracks) - 100
+    polylines = []
+    for _ in range(int(rng.integers(6, 11))):
+        p = rng.uniform(0, size, 2)
+        ang = rng.uniform(0, 2 * np.pi)
+        pts = [p.copy()]
+        for _ in range(int(rng.integers(15, 45))):
+            ang += rng.normal(0, 0.45)
+            p = p + 7.0 * np.array([np.cos(ang), np.sin(ang)])
+            pts.append(p.copy())
+        polylines.append((np.array(pts), float(-rng.uniform(35, 55)), int(rng.integers(1, 3))))
+
+    def cracks(img, dx, dy):
+        for pts, val, width in polylines:
+            q = np.round((pts + [dx, dy]) * 4).astype(np.int32)
+            cv2.polylines(img, [q], False, val, width, cv2.LINE_AA, shift=2)
+
+    cr = _wrap_draw(np.zeros((size, size), np.float64), cracks)
     img += cr
     tint = np.array([1.0, 1.0, 1.03])
     return _u8(img[..., None] * tint), 8.0

@@ -40,8 +40,8 @@ def turning_radius(points: np.ndarray, closed: bool, base_m: float = 3.0) -> np.
 def route_clearance(world: World, res_m: float = 0.25, margin_m: float = 25.0, max_z: float = 2.2) -> dict:
     """Rasterise (top view) the asphalt and every obstacle below `max_z` near the route.
 
-    Returns min over route points of: `road_m` (distance to the asphalt's edge), `obstacle_m`
-    (distance to the nearest obstacle)."""
+    Returns min over route points of: `road_m` (distance to the edge of the drivable asphalt: curbs
+    and sidewalks cut it), `obstacle_m` (distance to the nearest obstacle)."""
     pts = world.route.points
     lo = pts.min(axis=0) - margin_m
     hi = pts.max(axis=0) + margin_m
@@ -55,6 +55,7 @@ def route_clearance(world: World, res_m: float = 0.25, margin_m: float = 25.0, m
     def px(xy):
         return np.round((xy - lo) / res_m * 16).astype(np.int32)   # 4 fractional bits
 
+    raised_tris = []
     for g in world.meshes:
         v = g.vertices.astype(np.float64)
         tri = v[g.faces]
@@ -62,12 +63,21 @@ def route_clearance(world: World, res_m: float = 0.25, margin_m: float = 25.0, m
         ext = np.linalg.norm(tri[:, :, :2] - cen[:, None, :], axis=2).max(axis=1)
         near = tree.query(cen, distance_upper_bound=margin_m + 1e4)[0] - ext < margin_m
         sem = g.semantic[g.faces[:, 0]]
+        low = np.abs(tri[:, :, 2]).max(axis=1) < 0.05
         if g.name == "asphalt":
-            for t in tri[near]:
+            for t in tri[near & low]:
                 cv2.fillConvexPoly(road, px(t[:, :2]), 1, cv2.LINE_8, 4)
+        # raised walkable surfaces (sidewalks, curbs, lots) are not road, even over asphalt
+        raised = near & np.isin(sem, (ID["sidewalk"], ID["terrain"])) & (tri[:, :, 2].max(axis=1) > 0.05) & (
+            tri[:, :, 2].min(axis=1) < max_z)
+        raised_tris.append(tri[raised])
         is_obst = np.isin(sem, OBSTACLES) & (tri[:, :, 2].min(axis=1) < max_z) & near
         for t in tri[is_obst]:
             cv2.fillConvexPoly(obst, px(t[:, :2]), 1, cv2.LINE_8, 4)
+    for t in np.concatenate(raised_tris) if raised_tris else []:
+        cv2.fillConvexPoly(road, px(t[:, :2]), 0, cv2.LINE_8, 4)
+    road[0, :] = road[-1, :] = 0
+    road[:, 0] = road[:, -1] = 0
     d_road = cv2.distanceTransform(road, cv2.DIST_L2, 5) * res_m
     d_obst = cv2.distanceTransform((1 - obst).astype(np.uint8), cv2.DIST_L2, 5) * res_m
     ij = np.round((pts - lo) / res_m).astype(int)

@@ -18,8 +18,8 @@ road:
   lanes_per_direction: 1
   lane_width_m: 3.5
   parking_lane_m: 2.3       # parking strip beside the curb (0 = none)
-  median_m: 0.0             # central reserve (highway)
-  shoulder_m: 0.0           # hard shoulder (highway)
+  median_m: 0.0             # central reserve (highway layout only)
+  shoulder_m: 0.0           # hard shoulder (highway layout only)
   sidewalk_width_m: 3.2
   curb_height_m: 0.15
   corner_radius_m: 6.0      # curb radius at intersections
