@@ -20,12 +20,16 @@ ensure_system() {
   fi
 }
 
+check_imports() {
+  PYOPENGL_PLATFORM=osmesa "$PY" -c "import pyrender, mujoco, cv2, colour, torch; from OpenGL import osmesa; osmesa.OSMesaCreateContextAttribs"
+}
+
 ensure_python() {
   local extras="$1" stamp want
   [ -x "$PY" ] || { log "creating $VENV"; python3 -m venv "$VENV"; }
   stamp="$VENV/.vogen-setup-$extras"
   want=$(cat pyproject.toml run.sh | sha256sum | cut -d' ' -f1)
-  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && check_imports 2>/dev/null; then
     return 0
   fi
   log "installing Python packages into $VENV (extras: $extras)"
@@ -41,8 +45,7 @@ ensure_python() {
   # pyrender 0.1.45 pins PyOpenGL 3.1.0, whose OSMesa binding lacks OSMesaCreateContextAttribs.
   # 3.1.10 works; pip warns about the pin, which is expected.
   "$PY" -m pip install -q PyOpenGL==3.1.10 2>&1 | grep -v -e "dependency conflicts" -e "requires PyOpenGL==3.1.0" -e "^WARNING: Location" >&2 || true
-  "$PY" -c "import pyrender, mujoco, cv2, colour, torch" \
-    || { log "set-up finished but imports fail; see the messages above"; exit 1; }
+  check_imports || { log "set-up finished but imports fail; see the messages above"; exit 1; }
   echo "$want" > "$stamp"
 }
 
