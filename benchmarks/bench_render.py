@@ -1,7 +1,11 @@
 """Render benchmark: frames per second of the whole `vogen render` pipeline at 1241x376 with every
 output written, the share of each stage, and peak memory for 100 and 1000 frames.
 
-    .venv/bin/python benchmarks/bench_render.py [--frames 100 1000] [--preset town]
+    .venv/bin/python benchmarks/bench_render.py [--frames 100 1000] [--preset town] [--traffic 0 60]
+
+`--traffic` levels (default 0 = empty streets, the historical baseline); with several levels each
+frame count runs at each level and the frame-rate ratio to the first level is printed (target for
+--traffic 60: >= 70 % of the empty-street rate).
 
 Each run is a separate process (peak RSS is per process), rendering into a temporary folder.
 Target on a 2-core machine: >= 5 frames/s for the default preset, memory flat in sequence length.
@@ -18,8 +22,8 @@ import tempfile
 CHILD = r"""
 import json, resource, sys, time
 from generator.pipeline import RenderOptions, render_sequence
-frames, preset, out = int(sys.argv[1]), sys.argv[2], sys.argv[3]
-o = RenderOptions(preset=preset, frames=frames, out_dir=out, progress=False, preview=True)
+frames, preset, out, traffic = int(sys.argv[1]), sys.argv[2], sys.argv[3], float(sys.argv[4])
+o = RenderOptions(preset=preset, frames=frames, out_dir=out, progress=False, preview=True, traffic=traffic)
 t0 = time.perf_counter()
 render_sequence(o)
 wall = time.perf_counter() - t0
@@ -29,10 +33,10 @@ print(json.dumps({"wall": wall, "stages": o.stage_times, "cpu": ru.ru_utime + ru
 """
 
 
-def run(frames: int, preset: str) -> dict:
+def run(frames: int, preset: str, traffic: float = 0.0) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        r = subprocess.run([sys.executable, "-c", CHILD, str(frames), preset, tmp], capture_output=True,
-                           text=True)
+        r = subprocess.run([sys.executable, "-c", CHILD, str(frames), preset, tmp, str(traffic)],
+                           capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"render failed:\n{r.stderr}")
         return json.loads(r.stdout.strip().splitlines()[-1])
@@ -42,13 +46,20 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, nargs="+", default=[100, 1000])
     ap.add_argument("--preset", default="town")
+    ap.add_argument("--traffic", type=float, nargs="+", default=[0.0],
+                    help="traffic levels 0..100 (0 = empty streets); the first is the reference")
     args = ap.parse_args()
     print(f"vogen render benchmark: preset {args.preset}, 1241x376, stereo, all outputs written")
-    for n in args.frames:
-        res = run(n, args.preset)
+    ref: dict = {}
+    for n, lvl in [(n, lvl) for n in args.frames for lvl in args.traffic]:
+        res = run(n, args.preset, lvl)
         st = res["stages"]
         loop = st["render"] + st["write_wait"]
-        print(f"\n{n} frames: wall {res['wall']:.1f} s, {n / res['wall']:.2f} frames/s overall, "
+        rate = n / res["wall"]
+        ref.setdefault(n, (rate, res["cpu"]))
+        print(f"\n{n} frames, --traffic {lvl:g}: wall {res['wall']:.1f} s, {rate:.2f} frames/s overall "
+              f"({100 * rate / ref[n][0]:.0f} % of --traffic {args.traffic[0]:g}; by CPU time "
+              f"{100 * ref[n][1] / res['cpu']:.0f} %), "
               f"{n / loop:.2f} frames/s in the frame loop; peak RSS {res['maxrss_mb']:.0f} MB")
         print(f"  CPU time {res['cpu']:.1f} s = {1000 * res['cpu'] / n:.0f} ms/frame (all threads); "
               f"on 2 otherwise idle cores that bounds the rate at {2 * n / res['cpu']:.1f} frames/s "

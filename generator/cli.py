@@ -36,6 +36,36 @@ def main():
     """vogen: procedural driving sequences in the KITTI odometry format, and the VO kit that uses them."""
 
 
+_WEATHER_EXTRA = ("visibility_m", "rain_mm_h", "exposure_ms", "airlight", "fog_height_falloff", "wind_mps",
+                  "weather_seed")
+
+
+def _weather_options(f):
+    """The weather options shared by `render` and `weather`."""
+    opts = [
+        click.option("--weather", default="clear", show_default=True,
+                     help="Kind(s): clear, fog, rain, night, motion-blur; combine with + (sharing --density) "
+                          "or give each its density: fog:30,rain:60."),
+        click.option("--density", type=float, default=0.0, show_default=True,
+                     help="Weather density 0..100 (log scale in physical units; 0 = off)."),
+        click.option("--visibility-m", type=float, default=None,
+                     help="Fog: meteorological optical range in metres (overrides the density)."),
+        click.option("--rain-mm-h", type=float, default=None, help="Rain rate in mm/h (overrides the density)."),
+        click.option("--exposure-ms", type=float, default=None,
+                     help="Exposure time (default 5 ms; motion-blur: from its density)."),
+        click.option("--airlight", default=None, help="Fog colour as sRGB R,G,B 0..255 (default: the sky's "
+                                                      "luminance, neutral)."),
+        click.option("--fog-height-falloff", type=float, default=None,
+                     help="Height fog: density falls as exp(-k h) with height h above the road (1/m, default 0)."),
+        click.option("--wind-mps", default=None, help="Wind as X,Z m/s in frame 0's camera axes (default 0,0)."),
+        click.option("--weather-seed", type=int, default=None,
+                     help="Seed of the weather streams (default: the render seed)."),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
 @main.command()
 @click.option("--preset", default="town", show_default=True,
               help="A preset name (town, suburb, highway) or a path to your own preset YAML.")
@@ -55,16 +85,49 @@ def main():
 @click.option("--gl", type=click.Choice(["osmesa", "egl"]), default="osmesa", show_default=True,
               help="OpenGL platform for headless rendering.")
 @click.option("--stereo/--no-stereo", default=True, show_default=True, help="Also render the right camera.")
-@click.option("--weather", default="clear", show_default=True,
-              help="Weather kind(s) applied over the renders (clear only in this version).")
-@click.option("--density", type=float, default=0.0, show_default=True, help="Weather density 0..100.")
+@_weather_options
 @click.option("--preview/--no-preview", default=True, show_default=True,
               help="Write OUT/sequences/NN/preview.png, a mosaic of frames and label passes.")
+@click.option("--traffic", default=None,
+              help="Traffic density 0..100 (cars, vans, trucks, pedestrians; 0 = empty streets, parked cars "
+                   "stay). Default: the preset's (its traffic.default: town 40, suburb 25, highway 30).")
+@click.option("--road-roughness", default="0", show_default=True,
+              help="Road surface roughness 0..100 (bumps, potholes -> suspension vibration; 0 = smooth).")
+@click.option("--mask-parked", is_flag=True, help="Also put parked cars into mask_2 (they stay in background_2).")
 def render(**kwargs):
     """Render a KITTI odometry sequence of a procedural town."""
     from generator.pipeline import render_sequence_cli
 
+    kwargs["weather_options"] = {k: kwargs.pop(k) for k in _WEATHER_EXTRA}
     render_sequence_cli(**kwargs)
+
+
+@main.command()
+@click.argument("src", type=click.Path())
+@click.option("--sequence", default="00", show_default=True, help="Sequence NN of SRC.")
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
+              help="Dataset root to write; the sequence goes to OUT/sequences/NN.")
+@click.option("--overwrite", is_flag=True, help="Replace an existing sequence NN in OUT.")
+@_weather_options
+def weather(src, sequence, out_dir, overwrite, **opts):
+    """Apply weather to an already rendered sequence (byte-identical to rendering it with that weather)."""
+    from generator.weather.composite import weather_cli
+
+    weather_cli(src, sequence, out_dir, overwrite, **opts)
+
+
+@main.command()
+@click.argument("root", type=click.Path())
+@click.option("--sequence", default="00", show_default=True, help="Sequence NN.")
+@click.option("--frames", "count", type=int, default=6, show_default=True, help="Frames in the mosaic.")
+@click.option("--out", "out_path", default=None, type=click.Path(dir_okay=False),
+              help="Mosaic PNG to write (default: ROOT/sequences/NN/mosaic.png).")
+@click.option("--video/--no-video", default=True, show_default=True, help="Also write an MP4 next to it.")
+def preview(root, sequence, count, out_path, video):
+    """Write a mosaic PNG (and an MP4) of a sequence: colour (weathered and clean) and depth."""
+    from generator.sequence_preview import preview_cli
+
+    preview_cli(root, sequence, count, out_path, video)
 
 
 @main.command()
@@ -75,6 +138,24 @@ def check(root, sequence):
     from generator.check import check_dataset_cli
 
     check_dataset_cli(root, sequence)
+
+
+@main.command()
+@click.argument("plan", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", default=None, type=click.Path(file_okay=False),
+              help="Dataset root: sequences/NN, poses/, index.csv, splits.yaml, batch.yaml.")
+@click.option("--engine", type=click.Choice(["local", "ray"]), default="local", show_default=True,
+              help="local: a process pool on this machine; ray: Ray tasks (pip install 'vogen[ray]').")
+@click.option("--workers", type=int, default=None, help="Parallel jobs (default: all cores).")
+@click.option("--ray-address", default=None, help="Ray cluster (HOST:PORT, ray://HOST:PORT or auto); "
+                                                  "default: start a local Ray.")
+@click.option("--dry-run", is_flag=True, help="Print the expanded jobs and the estimated cost; run nothing.")
+@click.option("--progress/--no-progress", default=True, show_default=True, help="Progress bar on stderr.")
+def batch(plan, out_dir, engine, workers, ray_address, dry_run, progress):
+    """Render an augmentation set from a plan YAML (seeds x presets x weather x traffic x frames)."""
+    from generator.batch.run import batch_cli
+
+    batch_cli(plan, out_dir, engine, workers, ray_address, dry_run, progress)
 
 
 @main.group()
@@ -142,6 +223,10 @@ def _register_optional():
                                  "Predict a KITTI pose file with a DeepVO checkpoint."))
     main.add_command(LazyCommand("vo-classic", "vo.tools.classic_cli:classic_command",
                                  "Classical monocular VO (OpenCV KLT/ORB + essential matrix), metric scale."))
+    main.add_command(LazyCommand("inpaint", "vo.tools.inpaint_cli:inpaint_command",
+                                 "Inpaint dynamic actors (telea, ns, reproject, ffc, reproject+ffc) into inpainted_2/."))
+    main.add_command(LazyCommand("train-inpaint", "vo.tools.inpaint_cli:train_inpaint_command",
+                                 "Train the FFC inpainter or the dynamic-class segmentation net (seeded, resumable)."))
 
 
 _register_optional()

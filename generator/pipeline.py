@@ -19,7 +19,6 @@ KITTI_FX, KITTI_CX, KITTI_CY = 718.856, 607.1928, 185.2157
 KITTI_BASELINE_M = 0.54
 CAMERA_HEIGHT_M = 1.65
 CAMERA_FORWARD_M = 0.8  # camera ahead of the body origin (roof front); any value is consistent
-WEATHER_KINDS = ("clear",)
 MAX_SPEED_MPS = 36.0
 
 
@@ -42,6 +41,10 @@ class RenderOptions:
     stereo: bool = True
     weather: str = "clear"
     density: float = 0.0
+    weather_options: dict = field(default_factory=dict)  # see generator.weather.composite.build_spec
+    traffic: float | str | None = None   # 0..100; None = the preset's default (generator.traffic)
+    road_roughness: float | str = 0.0    # 0..100; 0 = smooth road
+    mask_parked: bool = False            # parked cars into mask_2 too
     preview: bool = True
     baseline_m: float = KITTI_BASELINE_M
     height_m: float = CAMERA_HEIGHT_M
@@ -76,11 +79,28 @@ def validate(o: RenderOptions) -> None:
             raise UserError(f"--{name} must be > 0, got {v}")
     if not re.fullmatch(r"\d{2,4}", o.sequence):
         raise UserError(f"--sequence must be 2 to 4 digits (KITTI style, e.g. 00), got {o.sequence!r}")
-    if o.weather not in WEATHER_KINDS:
-        raise UserError(f"weather {o.weather!r} is not available in this version (only: "
-                        f"{', '.join(WEATHER_KINDS)}); fog, rain and night come with the weather module")
-    if not 0 <= o.density <= 100:
-        raise UserError(f"--density must be within 0..100, got {o.density}")
+    weather_spec(o)  # raises UserError on a bad --weather / --density / override
+    if o.traffic is not None:
+        o.traffic = _percent("--traffic", o.traffic)
+    o.road_roughness = _percent("--road-roughness", o.road_roughness)
+
+
+def _percent(flag: str, value) -> float:
+    import math
+
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if isinstance(value, bool) or not (math.isfinite(v) and 0 <= v <= 100):
+        raise UserError(f"{flag} must be a number within 0..100, got {value!r}")
+    return v
+
+
+def weather_spec(o: RenderOptions):
+    from generator.weather.composite import build_spec
+
+    return build_spec(o.weather, o.density, seed=o.seed, **o.weather_options)
 
 
 def prepare_output(o: RenderOptions) -> Path:
@@ -150,7 +170,17 @@ def render_sequence(o: RenderOptions) -> Path:
 
     t0 = time.perf_counter()
     try:
-        traj = simulate_ego(world.route, o.frames, o.fps, seed=o.seed, params=preset.get("simulation"))
+        from generator.traffic import TrafficScene, default_level, road_ground
+
+        level = o.traffic if o.traffic is not None else default_level(preset)
+        traffic = TrafficScene(world, level, o.seed, o.fps) if level > 0 else None
+        traj = simulate_ego(world.route, o.frames, o.fps, seed=o.seed, params=preset.get("simulation"),
+                            traffic=traffic.run if traffic else None,
+                            ground=road_ground(world, o.road_roughness, o.seed))
+        if traffic is not None:
+            traffic.finalize()
+            for note in traffic.run.sim.note:   # the graph could not hold the requested traffic
+                print(f"vogen: warning: traffic: {note}", file=sys.stderr)
     except SimulationInputError as e:
         raise UserError(f"simulation: {e}") from None
     times["simulation"] = time.perf_counter() - t0
@@ -158,14 +188,35 @@ def render_sequence(o: RenderOptions) -> Path:
     T_body_cam, T_left_right = camera_rig(camera)
     T_world_cam = traj.T_world_body @ T_body_cam
     poses = kitti_poses(T_world_cam)
+    up0 = [float(x) for x in T_world_cam[0][:3, :3].T @ np.array([0.0, 0.0, 1.0])]  # world up, frame-0 cam
+    spec = weather_spec(o)
+    wx = None
+    if spec.active:
+        from generator.weather.sequence import SequenceWeather, roundtrip_poses
+        from generator.writer import decode_depth, encode_depth
+
+        # exactly what `vogen weather` reads back: the written poses, the decoded depth PNGs
+        wx = SequenceWeather(spec, camera, roundtrip_poses(poses), o.fps, world.params["sky_color"], up0,
+                             o.stereo)
 
     t0 = time.perf_counter()
     renderer = Renderer(camera["width"], camera["height"], camera["fx"], camera["fy"], camera["cx"],
                         camera["cy"], gl=o.gl)
     renderer.load_world(world)
+    if traffic is not None:
+        for actor in traffic.actor_list():
+            renderer.add_actor(actor)
+        if o.mask_parked:
+            renderer.mask_extra_ids = traffic.parked_ids()
+    elif o.mask_parked:
+        from generator.traffic import parked_cars
+
+        renderer.mask_extra_ids = {p[0] for p in parked_cars(world)}
+    objects_txt = [_objects_header()]
     times["upload"] = time.perf_counter() - t0
 
-    writer = SequenceWriter(root, o.sequence, stereo=o.stereo, overwrite=o.overwrite)
+    writer = SequenceWriter(root, o.sequence, stereo=o.stereo, overwrite=o.overwrite,
+                            clean_images=wx is not None)
     preview_at = set(preview_indices(o.frames)) if o.preview else set()
     rows = []
     times["render"] = 0.0
@@ -175,7 +226,15 @@ def render_sequence(o: RenderOptions) -> Path:
         for k in range(o.frames):
             t0 = time.perf_counter()
             right = T_world_cam[k] @ T_left_right if o.stereo else None
+            if traffic is not None:
+                for aid, T_actor in traffic.poses(k).items():
+                    renderer.set_actor_pose(aid, T_actor)
             frame = renderer.render_frame(T_world_cam[k], right)
+            objects_txt += _object_lines(k, traffic, world, T_world_cam[k], renderer.camera.K, frame["instance"])
+            if wx is not None:
+                tw = time.perf_counter()
+                frame = wx.apply_frame(k, {**frame, "depth": decode_depth(encode_depth(frame["depth"]))})
+                times["weather"] = times.get("weather", 0.0) + time.perf_counter() - tw  # part of "render"
             t1 = time.perf_counter()
             writer.write_frame(k, frame)
             t2 = time.perf_counter()
@@ -187,6 +246,7 @@ def render_sequence(o: RenderOptions) -> Path:
         bar.close()
         t0 = time.perf_counter()
         writer.flush()
+        writer.write_file("objects.txt", ("\n".join(objects_txt) + "\n").encode("ascii"))
         if rows:
             writer.write_file("preview.png", encode_png_rgb(mosaic(rows)))
         meta = {
@@ -200,9 +260,11 @@ def render_sequence(o: RenderOptions) -> Path:
             "stereo": o.stereo,
             "scene": world.params,
             "simulation": traj.params,
-            "weather": {"kind": o.weather, "density": o.density},
+            "traffic": _traffic_meta(traffic, o),
+            "weather": wx.metadata() if wx is not None else {"kind": o.weather, "density": o.density},
             "random_streams": "numpy SeedSequence([seed, crc32(name)]) for scene, route, ego, traffic, weather",
             "pose_convention": "left camera (image_2) to frame-0 camera, row-major 3x4, x right y down z forward",
+            "up_in_pose_frame": up0,
             "pixel_convention": "pixel (u, v) is the ray K^-1 (u, v, 1); integer u, v are pixel centres",
         }
         out = writer.finish(poses, traj.times, kitti.projection_matrices(
@@ -216,6 +278,37 @@ def render_sequence(o: RenderOptions) -> Path:
     finally:
         renderer.close()
     return out
+
+
+def _objects_header() -> str:
+    from generator.traffic import OBJECTS_HEADER
+
+    return OBJECTS_HEADER
+
+
+def _object_lines(k, traffic, world, T_world_cam, K, instance) -> list[str]:
+    from generator.traffic import object_lines, parked_cars
+
+    if traffic is not None:
+        objs = traffic.objects(k)
+    else:
+        objs = [(i, "car", False, x, y, z0, yaw, L, W, H) for (i, x, y, yaw, L, W, H, z0) in
+                _parked_cache(world, parked_cars)]
+    return object_lines(k, objs, T_world_cam, K, instance)
+
+
+def _parked_cache(world, fn):
+    if not hasattr(world, "_parked_cars"):
+        world._parked_cars = fn(world)
+    return world._parked_cars
+
+
+def _traffic_meta(traffic, o) -> dict:
+    base = {"road_roughness": float(o.road_roughness), "mask_parked": bool(o.mask_parked),
+            "objects_file": "objects.txt (KITTI tracking style, see its header line)"}
+    if traffic is None:
+        return {"level": 0.0, "actual": {"vehicles": 0, "pedestrians": 0}, **base}
+    return {**traffic.summary(), **base}
 
 
 def _progress(total: int, enabled: bool, desc: str):

@@ -44,6 +44,14 @@ def configure_gl(platform: str = "osmesa") -> None:
     if platform == "egl" and ctypes.util.find_library("EGL") is None:
         raise UserError("the EGL library is missing: install it with 'apt-get install -y libegl1 libegl-mesa0'")
     os.environ["PYOPENGL_PLATFORM"] = platform
+    if platform == "osmesa":
+        from OpenGL import osmesa
+
+        if not hasattr(osmesa, "OSMesaCreateContextAttribs"):
+            # pyrender 0.1.45 pins PyOpenGL 3.1.0, whose binding lacks this; a plain
+            # `pip install -e .` puts that version back.
+            raise UserError("PyOpenGL is too old for OSMesa rendering (pyrender's pin 3.1.0): run "
+                            "'.venv/bin/pip install PyOpenGL==3.1.10' (bash run.sh does)")
     _gl_platform = platform
 
 
@@ -115,8 +123,20 @@ class Renderer:
         self.camera = Camera(width, height, fx, fy, cx, cy, znear, zfar)
         self._colour = self._make_context(msaa=True)
         self._label = self._make_context(msaa=False)
-        self._actor_nodes: dict[int, tuple] = {}  # actor_id -> (colour node, label node)
+        self._actor_nodes: dict[int, tuple] = {}  # actor_id -> (colour node, label node) [unbatched]
         self._dynamic_ids: set[int] = set()
+        # Batched actors (default): all actors' geometry of a frame is merged into one mesh per
+        # material in the colour context and one in the label context (dynamic and static actors
+        # apart, so the background pass can hide the dynamic ones): a few nodes for any number of
+        # actors, rebuilt only when a pose changes. See `_sync_actors`.
+        self.batch_actors = True
+        self._actors: dict[int, Actor] = {}
+        self._actor_pose: dict[int, np.ndarray] = {}
+        self._actor_visible: dict[int, bool] = {}
+        self._batch_nodes: dict[bool, list] = {True: [], False: []}   # dynamic? -> [(ctx, node)]
+        self._batch_dirty = False
+        self._tex_cache: dict = {}
+        self.mask_extra_ids: set[int] = set()   # static ids that go into the mask too (--mask-parked)
         self.timings: dict[str, float] = {}  # seconds per pass, accumulated (for benchmarks)
 
     # -- set-up -----------------------------------------------------------------------------------
@@ -138,7 +158,94 @@ class Renderer:
         # depth the winner changed from one process to the next. A fixed order makes renders
         # byte-identical across runs.
         renderer._renderer._sorted_mesh_nodes = lambda _scene: order
-        return {"renderer": renderer, "scene": scene, "cam": cam_node, "order": order}
+        ctx = {"renderer": renderer, "scene": scene, "cam": cam_node, "order": order}
+        self._install_roi(ctx, depth=not msaa)
+        return ctx
+
+    def _install_roi(self, ctx, depth: bool) -> None:
+        """Let a pass draw and read back only a rectangle (`self._roi`, image coordinates x0, y0, x1, y1
+        exclusive): the GL scissor limits rasterisation, so the background pass costs in proportion
+        to the area the dynamic actors cover. Pixels inside the rectangle are exactly those of a full
+        render (the scissor does not change rasterisation)."""
+        from OpenGL import GL
+
+        inner = ctx["renderer"]._renderer
+        configure, read = inner._configure_forward_pass_viewport, inner._read_main_framebuffer
+        self._roi = None
+        self._roi_colour_depth = False   # the colour context also reads depth (background pass)
+
+        def configure_roi(flags):
+            configure(flags)
+            if self._roi is None:
+                GL.glDisable(GL.GL_SCISSOR_TEST)
+                return
+            x0, y0, x1, y1 = self._roi
+            GL.glEnable(GL.GL_SCISSOR_TEST)
+            GL.glScissor(x0, self.camera.height - y1, x1 - x0, y1 - y0)
+
+        def read_roi(scene, flags):
+            if self._roi is None:
+                return read(scene, flags)
+            w, h = inner._main_fb_dims
+            x0, y0, x1, y1 = self._roi
+            gy, rw, rh = h - y1, x1 - x0, y1 - y0
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb_ms)
+            GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, inner._main_fb)
+            GL.glBlitFramebuffer(x0, gy, x1, gy + rh, x0, gy, x1, gy + rh, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
+            if depth:
+                GL.glBlitFramebuffer(x0, gy, x1, gy + rh, x0, gy, x1, gy + rh, GL.GL_DEPTH_BUFFER_BIT,
+                                     GL.GL_NEAREST)
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb)
+            buf = GL.glReadPixels(x0, gy, rw, rh, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
+            colour = np.ascontiguousarray(np.frombuffer(buf, dtype=np.uint8).reshape(rh, rw, 3)[::-1])
+            if not depth:
+                return colour, None
+            zb = GL.glReadPixels(x0, gy, rw, rh, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
+            z = np.frombuffer(zb, dtype=np.float32).reshape(rh, rw)[::-1].copy()
+            inf = z == 1.0
+            z = 2.0 * z - 1.0
+            n, f = scene.main_camera_node.camera.znear, scene.main_camera_node.camera.zfar
+            z = (2.0 * n * f) / (f + n - z * (f - n))   # as pyrender linearises
+            z[inf] = 0.0
+            return colour, z
+
+        inner._configure_forward_pass_viewport = configure_roi
+        inner._read_main_framebuffer = read_roi
+
+        # Platforms without framebuffer objects (OSMesa) render to the default buffer and pyrender reads
+        # it with read_color_buf / read_depth_buf: the same rectangle there, and no depth read at all
+        # for the colour context (its passes never use depth).
+        read_colour_buf, read_depth_buf = inner.read_color_buf, inner.read_depth_buf
+
+        def colour_buf():
+            if self._roi is None:
+                return read_colour_buf()
+            x0, y0, x1, y1 = self._roi
+            h = inner.viewport_height
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
+            GL.glReadBuffer(GL.GL_FRONT)
+            buf = GL.glReadPixels(x0, h - y1, x1 - x0, y1 - y0, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
+            return np.ascontiguousarray(np.frombuffer(buf, dtype=np.uint8).reshape(y1 - y0, x1 - x0, 3)[::-1])
+
+        def depth_buf():
+            if not depth and not (self._roi is not None and self._roi_colour_depth):
+                return None
+            if self._roi is None:
+                return read_depth_buf()
+            x0, y0, x1, y1 = self._roi
+            h = inner.viewport_height
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
+            GL.glReadBuffer(GL.GL_FRONT)
+            zb = GL.glReadPixels(x0, h - y1, x1 - x0, y1 - y0, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
+            z = np.frombuffer(zb, dtype=np.float32).reshape(y1 - y0, x1 - x0)[::-1].copy()
+            inf = z == 1.0
+            z = 2.0 * z - 1.0
+            n, f = inner._latest_znear, inner._latest_zfar
+            z = (2.0 * n * f) / (f + n - z * (f - n))
+            z[inf] = 0.0
+            return z
+
+        inner.read_color_buf, inner.read_depth_buf = colour_buf, depth_buf
 
     @staticmethod
     def _add_node(ctx, mesh, pose=None):
@@ -174,6 +281,14 @@ class Renderer:
             self.add_actor(actor)
 
     def add_actor(self, actor: Actor) -> None:
+        if self.batch_actors:
+            self._actors[actor.actor_id] = actor
+            self._actor_pose[actor.actor_id] = np.eye(4)
+            self._actor_visible[actor.actor_id] = True
+            if actor.dynamic:
+                self._dynamic_ids.add(actor.actor_id)
+            self._batch_dirty = True
+            return
         nodes = []
         for ctx, labels in ((self._colour, False), (self._label, True)):
             mesh = self.pr.Mesh([self._primitive(g, labels) for g in actor.meshes])
@@ -183,15 +298,108 @@ class Renderer:
             self._dynamic_ids.add(actor.actor_id)
 
     def set_actor_pose(self, actor_id: int, T_world_actor: np.ndarray) -> None:
+        if self.batch_actors:
+            self._actor_pose[actor_id] = np.asarray(T_world_actor, np.float64)
+            self._batch_dirty = True
+            return
         for ctx, node in zip((self._colour, self._label), self._actor_nodes[actor_id]):
             ctx["scene"].set_pose(node, T_world_actor)
 
     def set_actor_visible(self, actor_id: int, visible: bool) -> None:
+        if self.batch_actors:
+            self._actor_visible[actor_id] = bool(visible)
+            self._batch_dirty = True
+            return
         for node in self._actor_nodes[actor_id]:
             node.mesh.is_visible = visible
 
     # -- passes -----------------------------------------------------------------------------------
+    def _texture(self, group: MeshGroup):
+        key = (group.name, id(group.texture))
+        tex = self._tex_cache.get(key)
+        if tex is None:
+            tex = self.pr.Texture(source=np.ascontiguousarray(group.texture), source_channels="RGB")
+            self._tex_cache[key] = (tex, group.texture)   # keep the array alive: id() stays unique
+            return tex
+        return tex[0]
+
+    def _sync_actors(self, T_world_cam: np.ndarray) -> None:
+        """Rebuild the merged actor meshes after a pose change (actors far behind the camera or
+        beyond zfar are left out: they cannot cover a pixel)."""
+        if not self._batch_dirty:
+            return
+        pr = self.pr
+        for dyn in (True, False):
+            for ctx, node in self._batch_nodes[dyn]:
+                ctx["scene"].remove_node(node)
+                ctx["order"].remove(node)
+            self._batch_nodes[dyn] = []
+        T_cam_world = np.linalg.inv(T_world_cam)
+        zfar = self.camera.zfar
+        for dyn in (True, False):
+            colour: dict = {}
+            label = []
+            for aid in sorted(self._actors):
+                a = self._actors[aid]
+                if a.dynamic != dyn or not self._actor_visible[aid]:
+                    continue
+                T = self._actor_pose[aid]
+                pc = T_cam_world[:3, :3] @ T[:3, 3] + T_cam_world[:3, 3]
+                r = 0.5 * float(np.hypot(np.hypot(a.length_m, a.width_m), a.height_m)) + 2.0
+                if pc[2] < -r or float(np.linalg.norm(pc)) > zfar + r:
+                    continue
+                R, t = T[:3, :3].astype(np.float32), T[:3, 3].astype(np.float32)
+                for g in a.meshes:
+                    v = g.vertices @ R.T + t
+                    key = (g.name, id(g.texture) if g.texture is not None else None)
+                    colour.setdefault(key, []).append((g, v))
+                    label.append((g, v))
+            if not label:
+                continue
+            for key, items in colour.items():
+                g0 = items[0][0]
+                pos, idx, uv, shade, off = [], [], [], [], 0
+                for g, v in items:
+                    pos.append(v)
+                    idx.append(g.faces + off)
+                    off += len(v)
+                    shade.append(g.shade)
+                    if g0.texture is not None:
+                        uv.append(g.uv)
+                kw = dict(positions=np.concatenate(pos), indices=np.concatenate(idx), color_0=np.concatenate(shade))
+                if g0.texture is not None:
+                    mat = pr.MetallicRoughnessMaterial(baseColorTexture=self._texture(g0),
+                                                       baseColorFactor=[1.0, 1.0, 1.0, 1.0])
+                    kw["texcoord_0"] = np.concatenate(uv)
+                else:
+                    mat = pr.MetallicRoughnessMaterial(baseColorFactor=[1.0, 1.0, 1.0, 1.0])
+                node = self._add_node(self._colour, pr.Mesh([pr.Primitive(material=mat, **kw)]))
+                self._batch_nodes[dyn].append((self._colour, node))
+            pos, idx, col, off = [], [], [], 0
+            for g, v in label:
+                pos.append(v)
+                idx.append(g.faces + off)
+                off += len(v)
+                col.append(encode_labels(g.semantic, g.instance))
+            mat = pr.MetallicRoughnessMaterial(baseColorFactor=[1.0, 1.0, 1.0, 1.0])
+            prim = pr.Primitive(positions=np.concatenate(pos), indices=np.concatenate(idx),
+                                color_0=np.concatenate(col), material=mat)
+            node = self._add_node(self._label, pr.Mesh([prim]))
+            self._batch_nodes[dyn].append((self._label, node))
+        self._batch_dirty = False
+
+    def _hide_dynamic(self, hidden: bool) -> None:
+        if self.batch_actors:
+            for _ctx, node in self._batch_nodes[True]:
+                node.mesh.is_visible = not hidden
+        else:
+            for aid in self._dynamic_ids:
+                for node in self._actor_nodes[aid]:
+                    node.mesh.is_visible = not hidden
+
     def _draw(self, ctx, T_world_cam: np.ndarray):
+        if self._batch_dirty:
+            self._sync_actors(T_world_cam)
         ctx["scene"].set_pose(ctx["cam"], T_world_cam @ CV_TO_GL)
         return ctx["renderer"].render(ctx["scene"], flags=self.pr.RenderFlags.FLAT)
 
@@ -229,19 +437,42 @@ class Renderer:
             out["rgb_right"] = self.render_rgb(T_world_right)
             self._tick("rgb_right", clock() - t2)
         t3 = clock()
-        dynamic_ids = np.array(sorted(self._dynamic_ids), dtype=np.uint16)
-        mask = np.isin(out["instance"], dynamic_ids) if len(dynamic_ids) else np.zeros(
-            out["instance"].shape, dtype=bool)
+        # id -> flag look-up tables (much cheaper than np.isin on every pixel)
+        lut = np.zeros(65536, bool)
+        lut[list(self._dynamic_ids)] = True
+        dyn = lut[out["instance"]] if self._dynamic_ids else None
+        if self.mask_extra_ids:
+            lut[list(self.mask_extra_ids)] = True
+            mask = lut[out["instance"]]
+        else:
+            mask = dyn if dyn is not None else np.zeros(out["instance"].shape, dtype=bool)
         out["mask"] = mask
-        if mask.any():
-            for aid in self._dynamic_ids:
-                self.set_actor_visible(aid, False)
+        if dyn is not None and dyn.any():
+            # Only the rectangle around the dynamic pixels (plus a margin for anti-aliased edges) can
+            # differ from the frame: render the background there, take the frame elsewhere.
+            rows, cols = np.flatnonzero(dyn.any(axis=1)), np.flatnonzero(dyn.any(axis=0))
+            c = self.camera
+            roi = (max(int(cols[0]) - 3, 0), max(int(rows[0]) - 3, 0), min(int(cols[-1]) + 4, c.width),
+                   min(int(rows[-1]) + 4, c.height))
+            x0, y0, x1, y1 = roi
+            self._hide_dynamic(True)
+            self._roi = roi
+            # Without framebuffer objects (OSMesa) the colour context is single-sampled like the label
+            # context: its z-buffer is the label pass's z-buffer, so one draw gives colour and depth.
+            single = not self._colour["renderer"]._platform.supports_framebuffers()
+            self._roi_colour_depth = single
             try:
-                out["background_rgb"] = self.render_rgb(T_world_cam)
-                out["background_depth"] = self.render_labels(T_world_cam)["depth"]
+                bg_rgb, bg_depth = self._draw(self._colour, T_world_cam)
+                if not single:
+                    _, bg_depth = self._draw(self._label, T_world_cam)
             finally:
-                for aid in self._dynamic_ids:
-                    self.set_actor_visible(aid, True)
+                self._roi = None
+                self._roi_colour_depth = False
+                self._hide_dynamic(False)
+            out["background_rgb"] = out["rgb"].copy()
+            out["background_rgb"][y0:y1, x0:x1] = bg_rgb
+            out["background_depth"] = out["depth"].copy()
+            out["background_depth"][y0:y1, x0:x1] = bg_depth
             self._tick("background", clock() - t3)
         else:
             # No dynamic actor covers any pixel: the background render would be this very render.

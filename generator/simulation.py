@@ -85,6 +85,10 @@ class GroundSpec:
     kind: str = "plane"
     friction: float = 1.0
     size_m: float = 0.0              # 0 = infinite plane
+    heights: np.ndarray | None = None   # hfield: (nrow, ncol) road heights in metres (row = y, col = x)
+    centre_xy: tuple = (0.0, 0.0)       # hfield: world position of the grid's centre
+    half_size_xy: tuple = (0.0, 0.0)    # hfield: half extent in x and y (metres)
+    info: dict = field(default_factory=dict)  # resolved parameters (for vogen.yaml)
 
 
 @dataclass
@@ -98,20 +102,36 @@ class CarSpec:
     chassis_collides: bool = False   # car-car contact (traffic), off for a lone ego
 
 
-def build_model_xml(cars: list[CarSpec], ground: GroundSpec, timestep: float, integrator: str) -> str:
-    if ground.kind != "plane":
-        raise ValueError(f"unsupported ground {ground.kind!r} (only 'plane' so far)")
-    parts = {"worldbody": [], "tendon": [], "actuator": []}
+def build_model_xml(cars: list[CarSpec], ground: GroundSpec, timestep: float, integrator: str,
+                    extra_worldbody: str = "") -> str:
+    """`extra_worldbody`: more MJCF inside <worldbody> (traffic actors as mocap bodies)."""
+    if ground.kind not in ("plane", "hfield"):
+        raise ValueError(f"unsupported ground {ground.kind!r} (plane or hfield)")
+    parts = {"worldbody": [extra_worldbody] if extra_worldbody else [], "tendon": [], "actuator": []}
     for c in cars:
         for k, v in vehicle_mjcf(c.prefix, c.params, c.x, c.y, c.yaw, c.rgba, c.chassis_collides).items():
             parts[k].append(v)
     size = ground.size_m or 0
+    asset, hgeom, plane_z = "", "", 0.0
+    if ground.kind == "hfield":
+        h = np.asarray(ground.heights, np.float64)
+        lo, hi = float(h.min()), float(h.max())
+        elev = max(hi - lo, 1e-4)
+        sx, sy = ground.half_size_xy
+        cx, cy = ground.centre_xy
+        asset = (f'<asset><hfield name="road" nrow="{h.shape[0]}" ncol="{h.shape[1]}" '
+                 f'size="{float(sx)!r} {float(sy)!r} {elev!r} 0.5"/></asset>')
+        hgeom = (f'<geom name="road" type="hfield" hfield="road" pos="{float(cx)!r} {float(cy)!r} {lo!r}" '
+                 f'contype="0" conaffinity="1" condim="3" friction="{ground.friction!r} 0.005 0.0001"/>')
+        plane_z = lo - 0.3            # a safety plane below the field
     return f"""<mujoco model="vogen">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{timestep!r}" integrator="{integrator}" gravity="0 0 -9.81"/>
+  {asset}
   <worldbody>
-    <geom name="ground" type="plane" size="{size!r} {size!r} 1" contype="0" conaffinity="1"
+    <geom name="ground" type="plane" size="{size!r} {size!r} 1" pos="0 0 {plane_z!r}" contype="0" conaffinity="1"
           condim="3" friction="{ground.friction!r} 0.005 0.0001"/>
+    {hgeom}
 {chr(10).join(parts["worldbody"])}
   </worldbody>
   <tendon>
@@ -241,13 +261,17 @@ def _check_route(route: Route) -> tuple[np.ndarray, np.ndarray]:
 
 
 def simulate_ego(route: Route, frames: int, fps: float = 10.0, seed: int = 0, params: dict | None = None,
-                 progress=None) -> EgoTrajectory:
+                 progress=None, traffic=None, ground: GroundSpec | None = None) -> EgoTrajectory:
     """Drive the ego car along `route` for `frames` frames sampled at `fps` (t = k / fps).
 
     `params` overrides defaults per section: {"physics": {...}, "vehicle": {...}, "controller": {...},
     "driver": {...}} (keys as in DEFAULT_PHYSICS, vehicle.DEFAULT_VEHICLE, DEFAULT_CONTROLLER,
     DRIVER_RANGES / DEFAULT_DRIVER_FIXED); driver traits not given are drawn from `stream(seed, "ego")`.
     `progress(n)` is called after each frame with the number of frames done.
+    `traffic`: an object with the hooks of `generator.traffic.TrafficRun` (prepare -> extra MJCF of mocap
+    actors, start, before_frame, after_frame): the actors move and the ego reacts through its
+    follower's `speed_cap`. `ground`: a GroundSpec (default a plane; "hfield" for rough roads, see
+    `generator.roughness.road_ground`).
     Raises SimulationInputError (a ValueError) on bad input, including an open route too short for
     `frames` at the planned speed (closed routes are lapped).
     """
@@ -307,10 +331,19 @@ def simulate_ego(route: Route, frames: int, fps: float = 10.0, seed: int = 0, pa
     start = track.point(s0)
     ahead = track.point(min(s0 + 1.0, track.length))
     yaw0 = math.atan2(ahead[1] - start[1], ahead[0] - start[0])
-    ego = CarSpec("ego", veh, float(start[0]), float(start[1]), yaw0)
-    xml = build_model_xml([ego], GroundSpec(friction=float(veh["tyre_friction"])),
-                          phys["timestep_s"], phys["integrator"])
+    extra = traffic.prepare(track, float(start[0]), float(start[1]), yaw0, veh) if traffic is not None else ""
+    ego = CarSpec("ego", veh, float(start[0]), float(start[1]), yaw0, chassis_collides=traffic is not None)
+    if ground is None:
+        ground = GroundSpec(friction=float(veh["tyre_friction"]))
+    xml = build_model_xml([ego], ground, phys["timestep_s"], phys["integrator"], extra)
     sim = Simulation(xml, fps, phys["timestep_s"], phys["control_every_steps"])
+    if ground.kind == "hfield":
+        h = np.asarray(ground.heights, np.float64)
+        lo, hi = float(h.min()), float(h.max())
+        sim.model.hfield_data[:] = ((h - lo) / max(hi - lo, 1e-4)).astype(np.float32).ravel()
+    phys["ground"] = ground.kind
+    if ground.info:
+        P["road_surface"] = dict(ground.info)
     handle = VehicleHandle(sim.model, "ego", veh)
     sim.settle(float(phys["settle_s"]), [handle])
 
@@ -331,6 +364,8 @@ def simulate_ego(route: Route, frames: int, fps: float = 10.0, seed: int = 0, pa
 
     follower = RouteFollower(track, ps, pv, handle, ctrl, s0)
     sim.agents.append(Agent(handle, follower))
+    if traffic is not None:
+        traffic.start(sim, handle, follower)
 
     T = np.empty((frames, 4, 4))
     speed = np.empty(frames)
@@ -338,7 +373,11 @@ def simulate_ego(route: Route, frames: int, fps: float = 10.0, seed: int = 0, pa
     r_origin = T_chassis_body[:3, 3]
     for k in range(frames):
         if k:
+            if traffic is not None:
+                traffic.before_frame(sim)
             sim.advance_frame()
+        if traffic is not None:
+            traffic.after_frame(k, sim, follower)
         pos, R = handle.pose(sim.data)
         T[k] = _pose(pos, R) @ T_chassis_body
         v, w = handle.velocity(sim.data)

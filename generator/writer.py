@@ -48,7 +48,11 @@ FOLDERS = {
     "mask_2": ("mask", "png uint8 255 = dynamic actor, 0 = static"),
     "background_2": ("background_rgb", "png rgb8 sRGB, dynamic actors removed"),
     "background_depth_2": ("background_depth", "png uint16 z-depth metres*256, dynamic actors removed"),
+    # only in weathered sequences (SequenceWriter(clean_images=True)): the colour before the weather
+    "image_2_clean": ("rgb_clean", "png rgb8 sRGB, clean render (before weather)"),
+    "image_3_clean": ("rgb_right_clean", "png rgb8 sRGB, clean render (before weather)"),
 }
+_RGB_KEYS = ("rgb", "rgb_right", "background_rgb", "rgb_clean", "rgb_right_clean")
 
 
 def encode_depth(depth: np.ndarray) -> np.ndarray:
@@ -63,7 +67,7 @@ def decode_depth(png: np.ndarray) -> np.ndarray:
 
 
 def _to_png_array(key: str, value: np.ndarray) -> np.ndarray:
-    if key in ("rgb", "rgb_right", "background_rgb"):
+    if key in _RGB_KEYS:
         return np.ascontiguousarray(value[..., ::-1])  # OpenCV writes BGR
     if key in ("depth", "background_depth"):
         return encode_depth(value)
@@ -73,7 +77,7 @@ def _to_png_array(key: str, value: np.ndarray) -> np.ndarray:
 
 
 def _encode(key: str, value: np.ndarray) -> bytes:
-    params = PNG_PARAMS_RGB if key in ("rgb", "rgb_right", "background_rgb") else PNG_PARAMS
+    params = PNG_PARAMS_RGB if key in _RGB_KEYS else PNG_PARAMS
     ok, buf = cv2.imencode(".png", _to_png_array(key, value), params)
     if not ok:
         raise RuntimeError(f"PNG encoding failed for {key}")
@@ -92,13 +96,14 @@ class SequenceWriter:
     """Streams frames of sequence `NN` into `root`; `finish()` makes it appear atomically."""
 
     def __init__(self, root: Path, sequence: str, stereo: bool, overwrite: bool = False,
-                 workers: int = 2):
+                 workers: int = 2, clean_images: bool = False):
         self.root = Path(root)
         self.sequence = sequence
         self.final_dir = self.root / "sequences" / sequence
         self.poses_path = self.root / "poses" / f"{sequence}.txt"
         self.stage = self.root / "sequences" / f".{sequence}.partial-{os.getpid()}"
-        self.folders = [f for f in FOLDERS if stereo or f != "image_3"]
+        self.folders = [f for f in FOLDERS if (stereo or not f.startswith("image_3"))
+                        and (clean_images or not f.endswith("_clean"))]
         self.overwrite = overwrite
         self.hashes: dict[str, str] = {}
         self.frames = 0
@@ -127,13 +132,14 @@ class SequenceWriter:
         """Encoding and writing time summed over the encoder threads (for benchmarks)."""
         return float(sum(self._encode_times))
 
-    def write_frame(self, index: int, frame: dict) -> None:
+    def write_frame(self, index: int, frame: dict, only: list[str] | None = None) -> None:
         """Queue every pass of frame `index` for encoding; bounded, so memory stays flat.
 
         A pass that is the very same array as another (the background of a frame without dynamic
-        actors is the frame itself) is encoded once and written twice."""
+        actors is the frame itself) is encoded once and written twice. `only`: a subset of the folders
+        (the others are written by the caller with write_file, e.g. copied by `vogen weather`)."""
         same: dict[tuple[int, str], list[str]] = {}
-        for folder in self.folders:
+        for folder in (self.folders if only is None else [f for f in self.folders if f in only]):
             key = FOLDERS[folder][0]
             kind = "depth" if "depth" in key else key if key in ("mask", "semantic", "instance") else "rgb"
             same.setdefault((id(frame[key]), kind), []).append(folder)

@@ -121,6 +121,7 @@ SCHEMA: dict = {
     "street_lights": {"spacing_m": _f(0, 500)},
     "signs": {"probability": _f(0, 1)},
     "parked_cars": {"density": _f(0, 1)},
+    "traffic": {"default": _f(0, 100)},      # default of `vogen render --traffic` (generator/traffic.py)
     "ground": {"margin_m": _f(300, 3000), "far_ring": _B, "hills": _i(0, 200)},
     "sky_color": _Spec("rgb"),
     "sun": {"azimuth_deg": _f(-360, 360), "elevation_deg": _f(5, 90), "strength": _f(0, 1.5),

@@ -53,8 +53,10 @@ def test_layout_and_encodings(town):
     assert (depth[sem == 10] == 0).all()  # sky has no depth
     assert ((depth == 0) & (sem != 10)).mean() < 0.05  # the rest: only beyond 256 m
     assert read_png(seq / "instance_2/000003.png").dtype == np.uint16
-    assert not read_png(seq / "mask_2/000003.png").any()  # no traffic yet
-    assert np.array_equal(read_png(seq / "background_2/000003.png"), read_png(seq / "image_2/000003.png"))
+    # the preset's default traffic: outside the dynamic mask the background is the image itself
+    static = read_png(seq / "mask_2/000003.png") == 0
+    assert np.array_equal(read_png(seq / "background_2/000003.png")[static],
+                          read_png(seq / "image_2/000003.png")[static])
 
     meta = yaml.safe_load((seq / "vogen.yaml").read_text())
     assert meta["frames"] == FRAMES and meta["seed"] == 1 and meta["preset"] == "town"
@@ -170,7 +172,7 @@ def assert_clean_failure(code, text, out: Path, needle: str):
     (["--height", "0"], "resolution"),
     (["--sequence", "x1"], "--sequence"),
     (["--density", "150"], "--density"),
-    (["--weather", "fog"], "weather"),
+    (["--weather", "hail"], "weather"),
 ])
 def test_bad_options(tmp_path, args, needle):
     # Later options win in click, so the option under test comes last.

@@ -48,3 +48,5 @@ ground:
 sky_color: [158, 190, 226]
 sun:
   elevation_deg: 40.0
+traffic:
+  default: 30               # --traffic when not given

@@ -40,3 +40,5 @@ ground:
   far_ring: false
   hills: 26
 sky_color: [160, 192, 228]
+traffic:
+  default: 25               # --traffic when not given

@@ -53,6 +53,8 @@ signs:
   probability: 0.7          # per intersection approach
 parked_cars:
   density: 0.55             # share of free curb space that holds cars
+traffic:
+  default: 40               # --traffic when not given (0..100: moving cars, pedestrians)
 ground:
   margin_m: 600.0           # terrain beyond the route's bounding box
   far_ring: true            # distant buildings around the town

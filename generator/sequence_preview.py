@@ -1,0 +1,67 @@
+"""`vogen preview OUT --sequence NN`: a mosaic PNG (and an MP4) of a sequence.
+
+Each row is one frame: the colour camera (weathered when the sequence has weather), the clean colour
+next to it when image_2_clean exists, and the depth."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from generator.errors import UserError
+
+
+def preview_cli(root: str, sequence: str, count: int, out_path: str | None, video: bool) -> None:
+    import click
+    import cv2
+    import numpy as np
+
+    from generator.preview import colorize_depth, encode_png_rgb, preview_indices
+    from generator.writer import decode_depth
+
+    seq = Path(root) / "sequences" / sequence
+    if not re.fullmatch(r"\d{2,4}", sequence) or not (seq / "vogen.yaml").is_file():
+        raise UserError(f"{root} has no complete sequence {sequence!r} (no {seq / 'vogen.yaml'})")
+    if count < 1:
+        raise UserError(f"--frames must be >= 1, got {count}")
+    names = sorted(p.name for p in (seq / "image_2").glob("*.png"))
+    if not names:
+        raise UserError(f"{seq / 'image_2'} holds no frames")
+    has_clean = (seq / "image_2_clean").is_dir()
+    has_depth = (seq / "depth_2").is_dir()
+
+    def tiles(name):
+        t = [cv2.imread(str(seq / "image_2" / name))[..., ::-1]]
+        if has_clean:
+            t.append(cv2.imread(str(seq / "image_2_clean" / name))[..., ::-1])
+        if has_depth:
+            t.append(colorize_depth(decode_depth(cv2.imread(str(seq / "depth_2" / name), -1))))
+        return np.concatenate(t, axis=1)
+
+    rows = [tiles(names[i]) for i in preview_indices(len(names), count)]
+    out = Path(out_path) if out_path else seq / "mosaic.png"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_bytes(encode_png_rgb(np.concatenate(rows, axis=0)))
+    except OSError as e:
+        raise UserError(f"cannot write {out}: {e.strerror or e}") from None
+    msg = f"wrote {out}"
+    if video:
+        mp4 = out.with_suffix(".mp4")
+        first = tiles(names[0])
+        h, w = first.shape[:2]
+        fps = 10.0
+        try:
+            import yaml
+
+            fps = float(yaml.safe_load((seq / "vogen.yaml").read_text())["fps"])
+        except Exception:  # noqa: BLE001 - the video is optional
+            pass
+        vw = cv2.VideoWriter(str(mp4), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w - w % 2, h - h % 2))
+        if vw.isOpened():
+            for name in names:
+                vw.write(np.ascontiguousarray(tiles(name)[: h - h % 2, : w - w % 2, ::-1]))
+            vw.release()
+            msg += f" and {mp4}"
+        else:
+            msg += " (no MP4: this OpenCV build has no mp4v encoder)"
+    click.echo(msg)

@@ -1,0 +1,422 @@
+"""Rain: Marshall-Palmer drops in a world-fixed 3-D field, streaks from the exposure, extinction, wet road.
+
+Drops. N(D) = N0 exp(-Lambda D) per m^3 per mm, N0 = 8000, Lambda = 4.1 R^-0.21 (R in mm/h, D in mm),
+terminal speed v(D) = 9.65 - 10.3 exp(-0.6 D) m/s (Atlas et al. 1973) plus the wind. The field lives in
+frame 0's camera coordinates (gravity from vogen.yaml's `up`), split into diameter classes; in each class's
+falling frame (moving with its terminal speed and the wind) drops are still, a Poisson process over cubic
+cells whose content is a hash of (seed, class, cell). Any frame, in any order, sees the same drops, so they
+are coherent from frame to frame and between the stereo cameras.
+
+Streaks. A drop's image is a disc of diameter w = f D / z px. Over the exposure T it moves (its fall, the
+wind and the camera's own motion from the poses); a pixel receives its radiance E for the fraction of the
+exposure it covers it, so with the time-integrated coverage C (sum over the drop's path of its image area,
+in px^2 px^-2), I = (1 - C) I_bg + C E (Garg & Nayar), in linear light. Exposure 5 ms by default:
+streaks are physically faint (C <= ~0.1 for the nearest drops), as in real short-exposure footage. Samples of the path behind the
+scene (z-test against the depth map) are dropped. E = 0.94 E_fov + 0.06 E_mean, with E_fov (the drop's
+165 deg view) taken as the mean of the airlight and the frame's mean radiance. The disc is widened by
+defocus (lens focused far away, f/2, 4.65 um pixels: blur circle f_px^2 p / (N z) px). Drops whose disc
+is narrower than w_min = 0.5 px, nearer than 0.25 m or farther than 30 m are left to the extinction.
+
+Extinction. beta_rain = 0.312 R^0.67 per km (Weber et al. 2015), added to the fog's beta.
+
+Wet road (road and sidewalk pixels, semantic 0 and 1): wetness W = 1 - exp(-R / 2 mm/h); diffuse
+radiance x (1 - 0.4 W); plus W F(theta) L_refl with F the unpolarised Fresnel reflectance of water
+(n = 1.333) at the ray's incidence on the road plane (normal = camera -y) and L_refl the image mirrored about
+the principal row (a planar reflection of what is above the road; the airlight where the mirror leaves the
+image or sees sky), blurred by the film's roughness.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from generator.weather.geometry import hash_keys, uniform01
+
+N0 = 8000.0
+D_MIN_MM, D_MAX_MM, D_STEP_MM = 0.5, 6.0, 0.5
+W_MIN_PX = 0.5
+Z_MIN_M, Z_MAX_M = 0.25, 30.0
+CELL_MEAN = 8.0
+CELL_CAP = 24
+WATER_N = 1.333
+
+
+def mp_lambda(rate_mm_h: float) -> float:
+    return 4.1 * rate_mm_h ** -0.21
+
+
+def terminal_speed(d_mm):
+    return 9.65 - 10.3 * np.exp(-0.6 * np.asarray(d_mm, np.float64))
+
+
+def beta_rain_per_m(rate_mm_h: float) -> float:
+    return 0.0 if rate_mm_h <= 0 else 0.312 * rate_mm_h ** 0.67 * 1e-3
+
+
+def wetness(rate_mm_h: float) -> float:
+    return 1.0 - math.exp(-rate_mm_h / 2.0)
+
+
+def number_density(rate_mm_h: float, a_mm: float, b_mm: float) -> float:
+    lam = mp_lambda(rate_mm_h)
+    return N0 / lam * (math.exp(-lam * a_mm) - math.exp(-lam * b_mm))
+
+
+def size_classes(rate_mm_h: float):
+    edges = np.arange(D_MIN_MM, D_MAX_MM + 1e-9, D_STEP_MM)
+    out = []
+    for i, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
+        n = number_density(rate_mm_h, a, b)
+        if n <= 1e-6:
+            continue
+        out.append((i, float(a), float(b), n))
+    return out
+
+
+_POISSON_CDF = np.cumsum([math.exp(-CELL_MEAN) * CELL_MEAN ** j / math.factorial(j)
+                          for j in range(CELL_CAP)])
+
+
+class DropField:
+    """The world-fixed drop field of one seed and rain rate (in frame 0's camera coordinates)."""
+
+    def __init__(self, key: np.uint64, rate_mm_h: float, up0, wind_mps=(0.0, 0.0)):
+        self.key = key
+        self.rate = float(rate_mm_h)
+        self.lam = mp_lambda(rate_mm_h)
+        up = np.asarray(up0, np.float64)
+        self.down = -up / np.linalg.norm(up)
+        wind = np.array([wind_mps[0], 0.0, wind_mps[1]], np.float64)
+        self.wind = wind - self.down * (wind @ self.down)   # horizontal
+        self.classes = size_classes(rate_mm_h)
+
+    def drops(self, t: float, exposure_s: float, cams: list[np.ndarray], K: np.ndarray, shape):
+        """Drops possibly seen by any of the cameras (T_world_cam at t) during the exposure around t:
+        world positions at t (N, 3), diameters (mm), velocities (N, 3). Vectorised over the classes."""
+        fx = K[0, 0]
+        if not self.classes:
+            return np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
+        ci = np.array([c[0] for c in self.classes])
+        a = np.array([c[1] for c in self.classes])
+        b = np.array([c[2] for c in self.classes])
+        n = np.array([c[3] for c in self.classes])
+        zmax = np.minimum(Z_MAX_M, fx * b * 1e-3 / W_MIN_PX)
+        cell = (CELL_MEAN / n) ** (1.0 / 3.0)
+        V = self.down[None, :] * terminal_speed(0.5 * (a + b))[:, None] + self.wind[None, :]   # (C, 3)
+        lo = np.full((len(ci), 3), np.inf)
+        hi = np.full((len(ci), 3), -np.inf)
+        planes = []
+        for T in cams:
+            corners = frustum_corners_multi(T, K, shape, zmax)          # (C, 5, 3)
+            lo, hi = np.minimum(lo, corners.min(1)), np.maximum(hi, corners.max(1))
+            planes.append(frustum_planes_multi(T, K, shape, zmax))      # (C, 6, 3), (C, 6)
+        # falling frame of each class: X_f = X_w - V t', over the exposure t' in [t - T/2, t + T/2]
+        margin = np.linalg.norm(V, axis=1) * exposure_s / 2 + 0.05
+        i0 = np.floor((lo - V * t - margin[:, None]) / cell[:, None]).astype(np.int64)
+        i1 = np.floor((hi - V * t + margin[:, None]) / cell[:, None]).astype(np.int64)
+        cnt = i1 - i0 + 1
+        per = cnt.prod(1)
+        if per.sum() > 8_000_000:
+            from generator.errors import UserError
+
+            raise UserError("rain: the drop field is too large for this camera (lower the resolution or "
+                            "the focal length)")
+        k = np.repeat(np.arange(len(ci)), per)                          # class of each cell
+        li = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
+        c2, c1 = cnt[k, 2], cnt[k, 1]
+        g = np.stack([li // (c2 * c1), (li // c2) % c1, li % c2], -1) + i0[k]
+        Vk, cellk = V[k], cell[k]
+        centre = (g + 0.5) * cellk[:, None] + Vk * t
+        cull = (cellk * 0.87 + margin[k])[:, None]
+        inside = np.zeros(len(g), bool)
+        for N, d in planes:
+            inside |= ((np.einsum("nj,nij->ni", centre, N[k]) + d[k]) >= -cull).all(1)
+        g, k = g[inside], k[inside]
+        if not len(g):
+            return np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
+        h = hash_keys(self.key, ci[k], g[:, 0], g[:, 1], g[:, 2])
+        count = np.searchsorted(_POISSON_CDF, uniform01(h, 1), side="right")
+        cidx = np.repeat(np.arange(len(g)), count)
+        if not len(cidx):
+            return np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
+        jj = np.arange(len(cidx)) - np.repeat(np.cumsum(count) - count, count)
+        hj = hash_keys(np.uint64(0), h[cidx].view(np.int64), jj)
+        kd = k[cidx]
+        off = np.stack([uniform01(hj, 2), uniform01(hj, 3), uniform01(hj, 4)], -1)
+        Xw = (g[cidx] + off) * cell[kd][:, None] + V[kd] * t
+        ad, bd = a[kd], b[kd]
+        D = ad - np.log1p(-uniform01(hj, 5) * (1.0 - np.exp(-self.lam * (bd - ad)))) / self.lam
+        return Xw, D, V[kd]
+
+
+def _image_bounds(K, shape):
+    h, w = shape[:2]
+    xl, xr = (-0.5 - K[0, 2]) / K[0, 0], (w - 0.5 - K[0, 2]) / K[0, 0]
+    yt, yb = (-0.5 - K[1, 2]) / K[1, 1], (h - 0.5 - K[1, 2]) / K[1, 1]
+    return xl, xr, yt, yb
+
+
+def frustum_corners_multi(T_world_cam, K, shape, zmaxes):
+    """(C, 5, 3) world corners (apex + 4 far corners) of the frustum cut at each zmax."""
+    xl, xr, yt, yb = _image_bounds(K, shape)
+    pts = np.array([[0, 0, 0], [xl, yt, 1], [xr, yt, 1], [xl, yb, 1], [xr, yb, 1]], np.float64)
+    pts = pts[None] * np.where(np.arange(5) == 0, 0.0, 1.0)[None, :, None] * np.asarray(zmaxes)[:, None, None]
+    return pts @ T_world_cam[:3, :3].T + T_world_cam[:3, 3]
+
+
+def frustum_planes_multi(T_world_cam, K, shape, zmaxes):
+    N, d = frustum_planes(T_world_cam, K, shape, 1.0)
+    C = len(zmaxes)
+    d = np.tile(d, (C, 1))
+    d[:, 5] += np.asarray(zmaxes) - 1.0        # the far plane: N5 X + d5 >= 0 <=> z <= zmax
+    return np.broadcast_to(N, (C,) + N.shape), d
+
+
+def frustum_planes(T_world_cam, K, shape, zmax):
+    """(N (6, 3), d (6,)) in world coordinates: a point X is inside when N X + d >= 0 for all rows."""
+    xl, xr, yt, yb = _image_bounds(K, shape)
+    n_cam = np.array([[1, 0, -xl], [-1, 0, xr], [0, 1, -yt], [0, -1, yb], [0, 0, 1], [0, 0, -1]], np.float64)
+    n_cam /= np.linalg.norm(n_cam, axis=1, keepdims=True)
+    d_cam = np.array([0, 0, 0, 0, -Z_MIN_M, zmax])
+    R, c = T_world_cam[:3, :3], T_world_cam[:3, 3]
+    N = n_cam @ R.T
+    return N, d_cam - N @ c
+
+
+WIDTH_EDGES_PX = (1.5, 3.0, 6.0, 12.0)             # drop-disc classes: splatted, then blurred to size
+WIDTH_SIGMA_PX = (0.0, 0.55, 1.1, 2.2, 4.0)
+LENS_F_NUMBER = 2.0
+PIXEL_PITCH_M = 4.65e-6                              # KITTI's Flea2 cameras
+
+
+def streak_coverage(field: DropField, t: float, exposure_s: float, cams: list, K: np.ndarray, shape,
+                    depths: list, ws=None) -> list[np.ndarray]:
+    """Time-integrated drop coverage C (float32 HxW) for each camera.
+
+    cams: list of (T_world_cam at t, v_cam (m/s, camera axes), w_cam (rad/s, camera axes)).
+    depths: z-depth per camera (0 = nothing: drops are visible in front of the sky).
+    The drop's image is a disc of diameter f D / z widened by defocus (lens focused far away, f/2:
+    blur circle f_px * (f_m / N) / z px); its area, spread along the path, is what the pixels receive.
+    """
+    from generator.weather.workspace import scratch
+
+    h, w = shape[:2]
+    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
+    coc_px_m = fx * (fx * PIXEL_PITCH_M / LENS_F_NUMBER)     # blur circle (px) x z (m)
+    X, D, V = field.drops(t, exposure_s, [T for T, _, _ in cams], K, shape)
+    out = []
+    for (T, vc, wc), depth in zip(cams, depths):
+        layers = None
+        present: set = set()
+        if len(X):
+            R, c = T[:3, :3], T[:3, 3]
+            Xc = (X - c) @ R                       # camera coordinates at t
+            Vc = V @ R - vc                        # relative velocity in camera axes (translation part)
+            z = Xc[:, 2]
+            zz = np.maximum(z, Z_MIN_M)
+            wpx = fx * D * 1e-3 / zz
+            weff = np.hypot(wpx, coc_px_m / zz)
+            speed = np.linalg.norm(Vc, axis=1) + np.linalg.norm(wc) * np.linalg.norm(Xc, axis=1)
+            Lpx = fx * speed * exposure_s / zz
+            u0 = fx * Xc[:, 0] / zz + cx
+            v0 = fy * Xc[:, 1] / zz + cy
+            m = Lpx + 2 + weff
+            keep = ((z > Z_MIN_M) & (wpx >= W_MIN_PX * 0.999) & (u0 > -m) & (u0 < w + m)
+                    & (v0 > -m) & (v0 < h + m))
+            idx = np.nonzero(keep)[0]
+            if len(idx):
+                # samples along the path: 1 px apart, or wider for discs that are blurred anyway
+                spacing = np.maximum(1.0, 1.3 * np.asarray(WIDTH_SIGMA_PX)[np.digitize(weff[idx], WIDTH_EDGES_PX)])
+                ns = np.clip(np.ceil(Lpx[idx] / spacing).astype(np.int64) + 1, 2, 400)
+                di = np.repeat(idx, ns)
+                nsr = np.repeat(ns, ns)
+                local = np.arange(len(di)) - np.repeat(np.cumsum(ns) - ns, ns)
+                tau = (exposure_s * ((local + 0.5) / nsr - 0.5)).astype(np.float32)
+                Xs, Vs = Xc.astype(np.float32)[di], Vc.astype(np.float32)[di]
+                px = Xs[:, 0] + Vs[:, 0] * tau
+                py = Xs[:, 1] + Vs[:, 1] * tau
+                pz = Xs[:, 2] + Vs[:, 2] * tau
+                # the camera's rotation over tau: X' = exp(w tau)^T X ~ X - (w tau) x X
+                if np.any(wc):
+                    a0, a1, a2 = (np.float32(x) * tau for x in wc)
+                    px, py, pz = px - (a1 * pz - a2 * py), py - (a2 * px - a0 * pz), pz - (a0 * py - a1 * px)
+                okz = pz > Z_MIN_M
+                inv = np.where(okz, 1.0 / np.where(okz, pz, 1.0), 0.0).astype(np.float32)
+                u = np.float32(fx) * px * inv + np.float32(cx)
+                v = np.float32(fy) * py * inv + np.float32(cy)
+                ins = okz & (u > -1) & (u < w) & (v > -1) & (v < h)
+                ui = np.clip(np.rint(u), 0, w - 1).astype(np.intp)
+                vi = np.clip(np.rint(v), 0, h - 1).astype(np.intp)
+                scene_z = depth[vi, ui]
+                vis = ins & ((scene_z <= 0) | (pz < scene_z))
+                d_mm = D.astype(np.float32)[di]
+                wd = np.float32(fx * 1e-3) * d_mm * inv
+                area = (np.float32(np.pi / 4) * wd * wd) / nsr
+                we = np.hypot(wd, np.float32(coc_px_m) * inv)
+                cls = np.digitize(we[vis], WIDTH_EDGES_PX)
+                uv, vv, av = u[vis], v[vis], area[vis]
+                layers = []
+                for k in np.unique(cls).tolist():
+                    sel = cls == k
+                    layers.append((k, uv[sel], vv[sel], av[sel]))
+        cov = scratch(ws, f"cov{len(out)}", (h, w))   # consumed by the caller before the next frame
+        if cov is None:
+            cov = np.zeros((h, w), np.float32)
+        else:
+            cov.fill(0.0)
+        if layers is not None:
+            for k, uk, vk, ak in layers:
+                _splat_add(cov, uk, vk, ak, WIDTH_SIGMA_PX[k], ws, f"splat{k}")
+        np.clip(cov, 0.0, 1.0, out=cov)
+        out.append(cov)
+    return out
+
+
+def _splat_add(cov: np.ndarray, u, v, wgt, sigma: float, ws=None, name: str = "splat") -> None:
+    """Bilinear splat of weighted points (u, v within (-1, w) x (-1, h)), blurred by a Gaussian of `sigma`
+    px (0: none), added to cov. Accumulates with np.add.at into a padded (reused) buffer and blurs only
+    the points' bounding box."""
+    import cv2
+
+    from generator.weather.workspace import scratch
+
+    h, w = cov.shape
+    if sigma >= 1.0:
+        # wide discs: splat and blur at half resolution (the blur hides it), then upsample; the
+        # half-resolution pixel centre i sits at full-resolution 2 i + 0.5, and each covers 4 pixels
+        hh, wh = (h + 1) // 2, (w + 1) // 2
+        half = np.zeros((hh, wh), np.float32)
+        _splat_add(half, (u + 0.5) / 2 - 0.5, (v + 0.5) / 2 - 0.5, wgt, sigma / 2, ws, name + "h")
+        up = cv2.resize(half, (2 * wh, 2 * hh), interpolation=cv2.INTER_LINEAR)
+        cov += up[:h, :w] * np.float32(0.25)
+        return
+    pad = int(np.ceil(4 * sigma)) + 1                       # >= 1: room for the corners at -1 and w
+    H, W = h + 2 * pad, w + 2 * pad
+    buf = scratch(ws, name, (H, W))
+    if buf is None:
+        buf = np.zeros((H, W), np.float32)
+    else:
+        buf.fill(0.0)
+    u0 = np.floor(u).astype(np.int64)
+    v0 = np.floor(v).astype(np.int64)
+    fu = (u - u0).astype(np.float32)
+    fv = (v - v0).astype(np.float32)
+    wgt = wgt.astype(np.float32)
+    base = (v0 + pad) * W + (u0 + pad)
+    flat = buf.reshape(-1)
+    np.add.at(flat, base, wgt * (1 - fu) * (1 - fv))
+    np.add.at(flat, base + 1, wgt * fu * (1 - fv))
+    np.add.at(flat, base + W, wgt * (1 - fu) * fv)
+    np.add.at(flat, base + W + 1, wgt * fu * fv)
+    if sigma > 0:
+        r0, r1 = int(v0.min()) + pad - pad, int(v0.max()) + pad + 2 + pad
+        c0, c1 = int(u0.min()) + pad - pad, int(u0.max()) + pad + 2 + pad
+        r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, H), min(c1, W)
+        region = buf[r0:r1, c0:c1]
+        region[...] = cv2.GaussianBlur(np.ascontiguousarray(region), (0, 0), sigma,
+                                       borderType=cv2.BORDER_CONSTANT)
+    cov += buf[pad:pad + h, pad:pad + w]
+
+
+def drop_radiance(lin: np.ndarray, airlight) -> np.ndarray:
+    import cv2
+
+    mean = np.asarray(cv2.mean(lin[::4, ::4])[:3], np.float64)  # every 16th pixel is plenty
+    fov = 0.5 * np.asarray(airlight, np.float64) + 0.5 * mean
+    return (0.94 * fov + 0.06 * mean).astype(np.float32)
+
+
+def extinction_and_streaks(lin: np.ndarray, t, airlight, coverage: np.ndarray, ws=None) -> np.ndarray:
+    """(J t + A (1 - t)) (1 - C) + E C = J a + A (1 - C - a) + E C with a = t (1 - C), in one pass; E from
+    the extinguished frame (drop_radiance)."""
+    import cv2
+
+    from generator.weather.workspace import scratch
+
+    A = np.asarray(airlight, np.float64).reshape(3)
+    C = np.ascontiguousarray(coverage, np.float32)
+    if t is None:
+        t = np.ones_like(C)
+    sub = lin[::4, ::4]
+    E = np.asarray(drop_radiance(A + (sub - A) * t[::4, ::4, None], A), np.float64)
+    one_c = cv2.subtract(1.0, C, dst=scratch(ws, "one_c", C.shape))
+    a = cv2.multiply(t, one_c, dst=scratch(ws, "a", C.shape))
+    b = cv2.subtract(one_c, a, dst=one_c)
+    sh = lin.shape
+    extra = cv2.merge([cv2.addWeighted(b, float(A[i]), C, float(E[i]), 0.0, dst=scratch(ws, f"ch{i}", C.shape))
+                       for i in range(3)], dst=scratch(ws, "extra", sh))
+    out = cv2.multiply(lin, cv2.merge([a, a, a], dst=scratch(ws, "a3", sh)), dst=scratch(ws, "ext", sh))
+    return cv2.add(out, extra, dst=out)
+
+
+def apply_streaks(lin: np.ndarray, coverage: np.ndarray, E) -> np.ndarray:
+    """(1 - C) I + C E per pixel and channel."""
+    import cv2
+
+    E4 = tuple(float(e) for e in np.asarray(E, np.float64).reshape(3)) + (0.0,)
+    c3 = cv2.merge([np.ascontiguousarray(coverage, np.float32)] * 3)
+    return cv2.add(lin, cv2.multiply(cv2.subtract(E4, lin), c3))
+
+
+# -- wet road ------------------------------------------------------------------------------------
+
+def fresnel_unpolarised(cos_i: np.ndarray, n: float = WATER_N) -> np.ndarray:
+    cos_i = np.clip(cos_i, 0.0, 1.0)
+    sin_t2 = (1.0 - cos_i ** 2) / n ** 2
+    cos_t = np.sqrt(np.clip(1.0 - sin_t2, 0.0, 1.0))
+    rs = (cos_i - n * cos_t) / (cos_i + n * cos_t)
+    rp = (n * cos_i - cos_t) / (n * cos_i + cos_t)
+    return 0.5 * (rs ** 2 + rp ** 2)
+
+
+def wet_road(lin: np.ndarray, semantic: np.ndarray, K: np.ndarray, wet: float, airlight,
+             sky_label: int = 10, inplace: bool = False, ws=None) -> np.ndarray:
+    import cv2
+
+    if wet <= 0 or semantic is None:
+        return lin
+    h, w = semantic.shape
+    road = (semantic == 0) | (semantic == 1)
+    if not road.any():
+        return lin
+    rows = np.nonzero(road.any(1))[0]
+    r0, r1 = int(rows[0]), int(rows[-1]) + 1          # only the rows that hold road
+    F = _fresnel_map(h, w, float(K[0, 0]), float(K[1, 1]), float(K[0, 2]), float(K[1, 2]))[r0:r1]
+    mirror_rows = np.rint(2 * K[1, 2] - np.arange(r0, r1)).astype(np.int64)
+    inside = (mirror_rows >= 0) & (mirror_rows < h)
+    src = np.clip(mirror_rows, 0, h - 1)
+    A = np.asarray(airlight, np.float32).reshape(1, 1, 3)
+    from generator.weather.workspace import scratch
+
+    sh = (r1 - r0, w, 3)
+    refl = np.take(lin, src, axis=0, out=scratch(ws, "refl", sh))
+    env = (np.take(semantic, src, axis=0) == sky_label)
+    env[~inside] = True
+    airl = scratch(ws, "airl", sh)
+    if airl is None:
+        airl = np.empty(sh, np.float32)
+    airl[:] = A
+    cv2.copyTo(airl, env.view(np.uint8), refl)   # where the mirror sees sky: the airlight
+    # the water film's roughness: a small glossy lobe, mostly vertical
+    blurred = cv2.blur(refl, (3, 9), dst=scratch(ws, "refl_b", sh))
+    wF = cv2.merge([np.ascontiguousarray(np.float32(wet) * F)] * 3, dst=airl)
+    spec = cv2.multiply(wF, blurred, dst=refl)
+    wet_img = cv2.multiply(lin[r0:r1], (1.0 - 0.4 * wet,) * 3 + (0.0,), dst=blurred)
+    wet_img = cv2.add(wet_img, spec, dst=wet_img)
+    out = lin if inplace else lin.copy()
+    slab = out[r0:r1]
+    cv2.copyTo(wet_img, np.ascontiguousarray(road[r0:r1]).view(np.uint8), slab)
+    return out
+
+
+@lru_cache(maxsize=4)
+def _fresnel_map(h, w, fx, fy, cx, cy):
+    # incidence on the road plane (normal = camera -y): cos = |d_y| / |d|
+    ray_y = (np.arange(h) - cy) / fy
+    x = (np.arange(w) - cx) / fx
+    cos_i = np.abs(ray_y)[:, None] / np.sqrt(1 + x[None, :] ** 2 + ray_y[:, None] ** 2)
+    F = fresnel_unpolarised(cos_i).astype(np.float32)
+    F.setflags(write=False)
+    return F

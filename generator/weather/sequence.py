@@ -1,0 +1,197 @@
+"""Apply a WeatherSpec to the frames of one sequence (direct render and `vogen weather` alike)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from generator.weather import blur, color, fog, night, rain
+from generator.weather import spec as S
+from generator.weather.geometry import K_matrix, effect_key, effect_rng, ego_velocity, right_view
+
+SKY_LABEL = 10
+
+
+def roundtrip_poses(poses: np.ndarray) -> np.ndarray:
+    """The poses exactly as `vo.kitti.read_poses` reads them back from the written pose file."""
+    from vo import kitti
+
+    text = " ".join(kitti.format_row(p[:3, :4].reshape(-1)) for p in np.asarray(poses, np.float64))
+    m = np.array(text.split(), dtype=np.float64).reshape(-1, 3, 4)
+    out = np.tile(np.eye(4), (len(m), 1, 1))
+    out[:, :3, :] = m
+    return out
+
+
+class SequenceWeather:
+    """Weather for one sequence. Per-frame results depend only on (seed, effect, frame index), the
+    frame's inputs and the sequence constants given here, never on the order frames are processed."""
+
+    def __init__(self, spec: S.WeatherSpec, camera: dict, poses: np.ndarray, fps: float, sky_srgb,
+                 up0=(0.0, -1.0, 0.0), stereo: bool = True):
+        self.spec = spec
+        self.camera = camera
+        self.K = K_matrix(camera)
+        self.poses = np.asarray(poses, np.float64)
+        self.fps = float(fps)
+        self.stereo = stereo
+        self.up0 = np.asarray(up0, np.float64)
+        e = spec.effects
+        self.sky_srgb = [int(c) for c in sky_srgb]
+        sky_lin = color._eotf(np.asarray(self.sky_srgb, np.float64) / 255.0)
+        if spec.airlight_srgb is not None:
+            self.airlight = color._eotf(np.asarray(spec.airlight_srgb, np.float64) / 255.0)
+            self.airlight_source = "given (--airlight)"
+        else:
+            self.airlight = np.full(3, color.luminance(sky_lin))
+            self.airlight_source = "neutral, luminance of the scene's sky colour"
+        # exposure: the override, else the motion-blur density, else the default
+        if spec.exposure_s is not None:
+            self.exposure_s = float(spec.exposure_s)
+        elif e.get("motion-blur", 0) > 0:
+            self.exposure_s = S.blur_exposure_s(e["motion-blur"])
+        else:
+            self.exposure_s = S.DEFAULT_EXPOSURE_S
+        if self.exposure_s > 1.0 / self.fps + 1e-12:
+            if spec.exposure_s is not None:
+                from generator.errors import UserError
+
+                raise UserError(f"--exposure-ms {spec.exposure_s * 1e3:g} is longer than the frame interval "
+                                f"({1e3 / self.fps:g} ms at {self.fps:g} fps)")
+            self.exposure_s = 1.0 / self.fps   # a camera cannot expose longer than a frame
+        # fog
+        self.fog_v = math.inf
+        if "fog" in e:
+            self.fog_v = spec.visibility_m if spec.visibility_m is not None else S.fog_visibility_m(e["fog"])
+        self.beta_fog = S.beta_from_visibility(self.fog_v)
+        # rain
+        self.rain_rate = 0.0
+        if "rain" in e:
+            self.rain_rate = spec.rain_mm_h if spec.rain_mm_h is not None else S.rain_rate_mm_h(e["rain"])
+        self.beta_rain = rain.beta_rain_per_m(self.rain_rate)
+        self.field = (rain.DropField(effect_key(spec.seed, "rain"), self.rain_rate, self.up0, spec.wind_mps)
+                      if self.rain_rate > 0 else None)
+        # night
+        self.night_k = S.night_factor(e["night"]) if e.get("night", 0) > 0 else 1.0
+        self.gain = night.gain_for(self.night_k, spec.gain_max) if self.night_k < 1 else 1.0
+        from generator.weather.workspace import Workspace
+
+        self._ws = Workspace()  # scratch buffers reused from frame to frame (never part of a result)
+
+    # -- metadata ----------------------------------------------------------------------------------
+    def metadata(self) -> dict:
+        s, e = self.spec, self.spec.effects
+        f = lambda x: float(x)  # noqa: E731
+        meta = {"kind": s.text, "density": f(s.density), "seed": int(s.seed),
+                "effects": {k: f(v) for k, v in e.items()},
+                "exposure_s": f(self.exposure_s),
+                "compositing": "linear light (sRGB IEC 61966-2-1); order: night scene, wet road, extinction "
+                               "(fog + rain), motion blur, rain streaks, sensor",
+                "depth_used": "decoded depth_2 (1/256 m steps; 0 = sky or beyond 256 m = infinitely far)",
+                "right_camera": "depth and labels forward-warped from the left view (holes: farther neighbour)",
+                "clean_images": "image_2_clean, image_3_clean" if s.active else None}
+        if "fog" in e:
+            meta["fog"] = {"density": f(e["fog"]), "visibility_m": f(self.fog_v), "beta_per_m": f(self.beta_fog),
+                           "visibility_definition": "MOR = ln(20)/beta (5 % contrast)",
+                           "scale": "V = 5000 m * (20/5000)^(density/100)" if s.visibility_m is None
+                           else "given (--visibility-m)",
+                           "airlight_linear": [f(a * self.night_k) for a in self.airlight],
+                           "airlight_source": self.airlight_source,
+                           "height_falloff_per_m": f(s.fog_height_falloff),
+                           "camera_height_m": f(self.camera.get("height_m", 1.65))}
+        if "rain" in e:
+            meta["rain"] = {"density": f(e["rain"]), "rate_mm_h": f(self.rain_rate),
+                            "beta_per_m": f(self.beta_rain),
+                            "visibility_m": f(S.LN20 / self.beta_rain) if self.beta_rain > 0 else None,
+                            "exposure_s": f(self.exposure_s),
+                            "scale": "R = 0.5 mm/h * 400^(density/100)" if s.rain_mm_h is None
+                            else "given (--rain-mm-h)",
+                            "drop_size_distribution": "Marshall-Palmer N0 = 8000 m^-3 mm^-1, "
+                                                      "Lambda = 4.1 R^-0.21 mm^-1",
+                            "mp_lambda_per_mm": f(rain.mp_lambda(self.rain_rate)),
+                            "drop_diameter_mm": [rain.D_MIN_MM, rain.D_MAX_MM],
+                            "terminal_speed": "9.65 - 10.3 exp(-0.6 D) m/s",
+                            "wind_mps": [f(x) for x in s.wind_mps],
+                            "min_drop_width_px": rain.W_MIN_PX, "max_drop_range_m": rain.Z_MAX_M,
+                            "extinction": "0.312 R^0.67 per km", "wetness": f(rain.wetness(self.rain_rate)),
+                            "airlight_linear": [f(a * self.night_k) for a in self.airlight]}
+        if "night" in e:
+            meta["night"] = {"density": f(e["night"]), "illuminance_factor": f(self.night_k),
+                             "scale": "k = 10^(-3 density/100) of daylight (10 000 lx)",
+                             "gain": f(self.gain), "gain_max": f(s.gain_max),
+                             "full_well_e": night.FULL_WELL_E, "read_noise_e": night.READ_NOISE_E,
+                             "headlights_cd": night.HEADLIGHT_CD, "exposure_s": f(self.exposure_s)}
+        if "motion-blur" in e:
+            meta["motion-blur"] = {"density": f(e["motion-blur"]), "exposure_s": f(self.exposure_s),
+                                   "scale": "T = 1 ms * 100^(density/100)" if s.exposure_s is None
+                                   else "given (--exposure-ms)",
+                                   "method": "depth reprojection over sub-exposure camera poses"}
+        return meta
+
+    # -- one frame -------------------------------------------------------------------------------
+    def apply_frame(self, k: int, frame: dict) -> dict:
+        """frame: rgb (uint8), rgb_right (optional), depth (decoded float32), semantic (optional).
+        Returns a copy whose rgb/rgb_right are weathered, with the clean ones as rgb_clean/rgb_right_clean."""
+        out = dict(frame)
+        if not self.spec.active:
+            return out
+        depth = frame["depth"]
+        semantic = frame.get("semantic")
+        T = self.poses[k]
+        v, w = ego_velocity(self.poses, k, self.fps)
+        cams = [(T, v, w)]
+        views = [(frame["rgb"], depth, semantic)]
+        if self.stereo and frame.get("rgb_right") is not None:
+            dr, sr = right_view(depth, semantic, self.K, self.camera["baseline_m"])
+            T_lr = np.eye(4)
+            T_lr[0, 3] = self.camera["baseline_m"]
+            cams.append((T @ T_lr, v, w))
+            views.append((frame["rgb_right"], dr, sr))
+        coverage = [None] * len(views)
+        if self.field is not None:
+            t = k / self.fps
+            coverage = rain.streak_coverage(self.field, t, self.exposure_s, cams, self.K, depth.shape,
+                                            [d for _, d, _ in views], self._ws)
+        results = []
+        for ci, ((rgb, d, sem), cov) in enumerate(zip(views, coverage)):
+            results.append(self._one(k, ci, rgb, d, sem, T, v, w, cov))
+        out["rgb_clean"] = frame["rgb"]
+        out["rgb"] = results[0]
+        if len(results) > 1:
+            out["rgb_right_clean"] = frame["rgb_right"]
+            out["rgb_right"] = results[1]
+        return out
+
+    def _one(self, k, cam_index, rgb, depth, semantic, T, v, w, coverage):
+        e, s, K = self.spec.effects, self.spec, self.K
+        ws = self._ws
+        lin = color.decode(rgb, ws)
+        if self.night_k < 1:
+            lin = night.scene(lin, depth, K, self.night_k)
+        A = self.airlight * self.night_k
+        if self.rain_rate > 0:
+            lin = rain.wet_road(lin, semantic, K, rain.wetness(self.rain_rate), A, inplace=True, ws=ws)
+        t = None
+        if self.beta_fog > 0 and s.fog_height_falloff > 0:
+            up_cam = T[:3, :3].T @ self.up0
+            tau = fog.optical_depth(depth, K, self.beta_fog, s.fog_height_falloff,
+                                    self.camera.get("height_m", 1.65), up_cam)
+            if self.beta_rain > 0:
+                tau = tau + fog.optical_depth(depth, K, self.beta_rain)
+            t = fog.transmittance(tau)
+        elif self.beta_fog > 0 or self.beta_rain > 0:  # homogeneous: the betas add
+            t = fog.transmittance_homogeneous(depth, K, self.beta_fog + self.beta_rain, ws)
+        blurred = e.get("motion-blur", 0) > 0
+        if coverage is not None and not blurred:
+            # extinction and streaks in one pass: I = (J t + A (1 - t)) (1 - C) + E C
+            lin = rain.extinction_and_streaks(lin, t, A, coverage, ws)
+        else:
+            if t is not None:
+                lin = fog.composite(lin, t, A, ws)
+            if blurred:
+                lin, _ = blur.motion_blur(lin, depth, K, v, w, self.exposure_s)
+            if coverage is not None:
+                lin = rain.apply_streaks(lin, coverage, rain.drop_radiance(lin, A))
+        if self.night_k < 1:
+            lin = night.sensor(lin, effect_rng(s.seed, "night", k, cam_index), self.gain)
+        return color.encode(lin, ws)

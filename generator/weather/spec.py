@@ -1,0 +1,161 @@
+"""`--weather` syntax, the density scales and every default physical constant (no numpy import here).
+
+Syntax: one kind (`fog`), several sharing `--density` (`fog+rain`), or each with its own density
+(`fog:30,rain:60`; `+` and `,` are interchangeable, a kind without `:N` takes `--density`).
+Kinds: clear, fog, rain, night, motion-blur. `clear` cannot be combined with another kind; a kind may
+appear once.
+
+Density scales (s in 0..100, 0 = effect off; log-spaced in physical units):
+    fog          visibility (MOR, 5 % contrast)  V(s) = 5000 m * (20/5000)^(s/100), beta = ln(20)/V
+    rain         rate                            R(s) = 0.5 mm/h * 400^(s/100)
+    night        scene illuminance factor        k(s) = 10^(-3 s/100)   (s = 100: 1/1000 of daylight)
+    motion-blur  exposure time                   T(s) = 1 ms * 100^(s/100)  (s = 50: 10 ms, 100: 100 ms)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from generator.errors import UserError
+
+KINDS = ("clear", "fog", "rain", "night", "motion-blur")
+EXCLUSIVE: tuple = ()  # pairs that cannot be combined (none yet)
+
+LN20 = math.log(20.0)            # MOR definition: 5 % contrast threshold (CIE / WMO)
+FOG_V_MAX_M, FOG_V_MIN_M = 5000.0, 20.0
+RAIN_R_MIN, RAIN_R_FACTOR = 0.5, 400.0
+NIGHT_DECADES = 3.0
+BLUR_T_MIN_S, BLUR_T_FACTOR = 1e-3, 100.0
+DEFAULT_EXPOSURE_S = 1.0 / 200.0
+
+
+def fog_visibility_m(density: float) -> float:
+    """Meteorological optical range at `density` (inf at 0)."""
+    if density <= 0:
+        return math.inf
+    return FOG_V_MAX_M * (FOG_V_MIN_M / FOG_V_MAX_M) ** (density / 100.0)
+
+
+def fog_density(visibility_m: float) -> float:
+    """Inverse of fog_visibility_m."""
+    return 100.0 * math.log(visibility_m / FOG_V_MAX_M) / math.log(FOG_V_MIN_M / FOG_V_MAX_M)
+
+
+def beta_from_visibility(visibility_m: float) -> float:
+    return 0.0 if math.isinf(visibility_m) else LN20 / visibility_m
+
+
+def rain_rate_mm_h(density: float) -> float:
+    return 0.0 if density <= 0 else RAIN_R_MIN * RAIN_R_FACTOR ** (density / 100.0)
+
+
+def night_factor(density: float) -> float:
+    return 10.0 ** (-NIGHT_DECADES * density / 100.0)
+
+
+def blur_exposure_s(density: float) -> float:
+    return 0.0 if density <= 0 else BLUR_T_MIN_S * BLUR_T_FACTOR ** (density / 100.0)
+
+
+@dataclass
+class WeatherSpec:
+    """A parsed --weather: {kind: density} in a fixed physical order, plus the overrides."""
+    effects: dict = field(default_factory=dict)     # kind -> density (0..100), without "clear"
+    text: str = "clear"                             # what the user wrote, normalised
+    density: float = 0.0                            # the --density given
+    visibility_m: float | None = None               # fog MOR override (m)
+    rain_mm_h: float | None = None                  # rain rate override
+    exposure_s: float | None = None                 # exposure override (all effects)
+    airlight_srgb: tuple | None = None              # (r, g, b) 0..255 override
+    fog_height_falloff: float = 0.0                 # 1/m, 0 = homogeneous fog
+    wind_mps: tuple = (0.0, 0.0)                    # (x, z) of frame 0's camera, m/s
+    gain_max: float = 16.0                          # night: largest analog gain
+    seed: int = 0                                   # weather seed (the render seed by default)
+
+    @property
+    def active(self) -> bool:
+        return bool(self.effects)
+
+
+def parse_weather(text: str, density: float = 0.0, **overrides) -> WeatherSpec:
+    """Parse the --weather string; raises UserError with one clear line."""
+    if density is None:
+        density = 0.0
+    if not 0 <= density <= 100:
+        raise UserError(f"--density must be within 0..100, got {density:g}")
+    raw = (text or "clear").strip().lower()
+    items = [p.strip() for p in raw.replace(",", "+").split("+")]
+    effects: dict = {}
+    for item in items:
+        if not item:
+            raise UserError(f"--weather {text!r}: empty item; write e.g. fog+rain or fog:30,rain:60")
+        kind, sep, num = item.partition(":")
+        kind = kind.strip()
+        if kind not in KINDS:
+            raise UserError(f"unknown weather kind {kind!r}; valid kinds: {', '.join(KINDS)} "
+                            f"(combine with + or ',', e.g. fog:30,rain:60)")
+        if kind in effects:
+            raise UserError(f"--weather {text!r}: {kind} is given twice")
+        if sep:
+            try:
+                d = float(num)
+            except ValueError:
+                raise UserError(f"--weather {text!r}: density of {kind} is not a number: {num!r}") from None
+            if not 0 <= d <= 100:
+                raise UserError(f"--weather {text!r}: density of {kind} must be within 0..100, got {d:g}")
+        else:
+            d = float(density)
+        effects[kind] = d
+    if "clear" in effects and len(effects) > 1:
+        raise UserError(f"--weather {text!r}: clear cannot be combined with other kinds")
+    for a, b in EXCLUSIVE:
+        if a in effects and b in effects:
+            raise UserError(f"--weather {text!r}: {a} and {b} cannot be combined")
+    effects.pop("clear", None)
+    spec = WeatherSpec(effects={}, text=raw, density=float(density))
+    for k, v in overrides.items():
+        if v is None:
+            continue
+        if not hasattr(spec, k):
+            raise TypeError(k)
+        setattr(spec, k, v)
+    _check_overrides(spec, effects)
+    # Explicit physical values win over the density: a kind given with an override counts as active.
+    if spec.visibility_m is not None and "fog" not in effects:
+        raise UserError("--visibility-m needs fog in --weather (e.g. --weather fog --visibility-m 200)")
+    if spec.rain_mm_h is not None and "rain" not in effects:
+        raise UserError("--rain-mm-h needs rain in --weather")
+    order = ("night", "rain", "fog", "motion-blur")  # stored order (the compositing order is fixed)
+    spec.effects = {k: effects[k] for k in order if k in effects}
+    return spec
+
+
+def _check_overrides(spec: WeatherSpec, effects: dict) -> None:
+    if spec.visibility_m is not None and not (0 < spec.visibility_m < 1e7):
+        raise UserError(f"--visibility-m must be > 0 m, got {spec.visibility_m:g}")
+    if spec.rain_mm_h is not None and not (0 < spec.rain_mm_h <= 500):
+        raise UserError(f"--rain-mm-h must be within (0, 500], got {spec.rain_mm_h:g}")
+    if spec.exposure_s is not None and not (0 < spec.exposure_s <= 1.0):
+        raise UserError(f"--exposure-ms must be within (0, 1000], got {spec.exposure_s * 1e3:g}")
+    if spec.fog_height_falloff < 0 or spec.fog_height_falloff > 10:
+        raise UserError(f"--fog-height-falloff must be within 0..10 1/m, got {spec.fog_height_falloff:g}")
+    if spec.airlight_srgb is not None:
+        a = spec.airlight_srgb
+        if len(a) != 3 or any(not 0 <= float(c) <= 255 for c in a):
+            raise UserError(f"--airlight must be R,G,B with values 0..255, got {a}")
+    if any(abs(w) > 60 for w in spec.wind_mps):
+        raise UserError(f"--wind-mps components must be within -60..60 m/s, got {spec.wind_mps}")
+
+
+def parse_triplet(text: str | None, n: int, name: str):
+    """'a,b,c' -> tuple of n floats (for click options); UserError otherwise."""
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        vals = tuple(float(p) for p in parts)
+    except ValueError:
+        vals = ()
+    if len(vals) != n:
+        raise UserError(f"{name} must be {n} comma-separated numbers, got {text!r}")
+    return vals

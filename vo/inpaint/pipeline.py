@@ -1,0 +1,165 @@
+"""`vogen inpaint` as a library call: inpaint one sequence into sequences/NN/inpainted_2/ and record
+the method (and the new files' sha256) in the sequence's vogen.yaml, so `vogen check` still passes."""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+from vo.inpaint.base import NEEDS_CKPT, Frame, InpaintError, METHODS, get_inpainter
+from vo.inpaint.data import open_sequence, read_depth, read_image
+from vo.inpaint.masks import FolderMaskSource, SegNetMaskSource, SemanticMaskSource, dilate
+
+OUT_FOLDER = "inpainted_2"
+MASK_SOURCES = ("auto", "gt", "semantic", "segnet")
+
+
+def make_mask_source(info, source: str, seg_ckpt=None, seg_threshold: float = 0.85):
+    if source not in MASK_SOURCES:
+        raise InpaintError(f"unknown mask source {source!r} (choose from {', '.join(MASK_SOURCES)})")
+    if source == "auto":
+        if (info.seq_dir / "mask_2").is_dir():
+            source = "gt"
+        elif seg_ckpt is not None:
+            source = "segnet"
+        else:
+            raise InpaintError(f"sequence {info.seq}: no mask_2/ and no mask source (pass --mask-source "
+                               f"semantic, or --mask-source segnet --seg-ckpt PATH)")
+    if source == "gt":
+        return FolderMaskSource(info.seq_dir / "mask_2"), source
+    if source == "semantic":
+        return SemanticMaskSource(info.seq_dir / "semantic_2"), source
+    if seg_ckpt is None:
+        raise InpaintError("--mask-source segnet needs --seg-ckpt (a checkpoint of vogen train-inpaint --model segnet)")
+    return SegNetMaskSource(seg_ckpt, seg_threshold), source
+
+
+def _sha256_bytes(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _sha256_file(p: Path) -> str:
+    h = hashlib.sha256()
+    with open(p, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0, mask_source: str = "auto",
+                     seg_ckpt=None, n_frames: int = 10, radius: float = 3.0, threads: int = 1,
+                     metrics: bool = False, progress: bool = True, seg_threshold: float = 0.85) -> dict:
+    import cv2
+
+    if method not in METHODS:
+        raise InpaintError(f"unknown method {method!r} (choose from {', '.join(METHODS)})")
+    if method in NEEDS_CKPT and ckpt is None:
+        raise InpaintError(f"method {method!r} needs --ckpt (best.pt of vogen train-inpaint)")
+    if dilate_px < 0:
+        raise InpaintError(f"--dilate {dilate_px}: must be >= 0")
+    info = open_sequence(data, seq)
+    masks, source = make_mask_source(info, mask_source, seg_ckpt, seg_threshold)
+    kwargs = {"radius": radius, "n_frames": n_frames}
+    if method in NEEDS_CKPT:
+        import torch
+
+        torch.set_num_threads(max(1, threads))
+        kwargs["ckpt"] = ckpt
+    inp = get_inpainter(method, **kwargs)
+    geometric = getattr(inp, "needs_geometry", False)
+    if geometric:
+        if info.K is None or info.poses is None:
+            raise InpaintError(f"method {method!r} needs calib.txt and poses/{seq}.txt")
+        if len(info.poses) < info.frames:
+            raise InpaintError(f"poses/{seq}.txt has {len(info.poses)} poses for {info.frames} frames")
+        if not (info.seq_dir / "depth_2").is_dir():
+            raise InpaintError(f"method {method!r} needs depth_2/ in {info.seq_dir}")
+    stage = info.seq_dir / f".{OUT_FOLDER}.partial-{os.getpid()}"
+    if stage.exists():
+        shutil.rmtree(stage)
+    stage.mkdir()
+    hashes, unknown_px, mask_px, stats = {}, 0, 0, []
+    bg_dir = info.seq_dir / "background_2"
+    inp.reset()
+    t0 = time.perf_counter()
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=info.frames, desc=f"inpaint {seq} {method}", unit="frame")
+    try:
+        for i in range(info.frames):
+            img = read_image(info.path("image_2", i))
+            m = masks(i, img)
+            if m.shape != img.shape[:2]:
+                raise InpaintError(f"frame {i}: mask is {m.shape[1]}x{m.shape[0]} but image_2 is "
+                                   f"{img.shape[1]}x{img.shape[0]}")
+            m = dilate(m, dilate_px)
+            depth = read_depth(info.path("depth_2", i)) if geometric else None
+            pose = info.poses[i] if geometric else None
+            r = inp(Frame(img, m, depth, pose, info.K, i))
+            ok, buf = cv2.imencode(".png", r.image, [cv2.IMWRITE_PNG_COMPRESSION, 1])
+            if not ok:
+                raise InpaintError(f"frame {i}: PNG encoding failed")
+            data_b = buf.tobytes()
+            (stage / f"{i:06d}.png").write_bytes(data_b)
+            hashes[f"{OUT_FOLDER}/{i:06d}.png"] = _sha256_bytes(data_b)
+            unknown_px += int(r.unknown.sum())
+            mask_px += int(m.sum())
+            if metrics and bg_dir.is_dir() and m.any():
+                from vo.inpaint.metrics import image_metrics
+
+                stats.append(image_metrics(r.image, read_image(bg_dir / f"{i:06d}.png"), m))
+            if bar is not None:
+                bar.update(1)
+        seconds = time.perf_counter() - t0
+        final = info.seq_dir / OUT_FOLDER
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(stage, final)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    record = {"method": method, "mask_source": source, "dilate_px": int(dilate_px), "frames": info.frames,
+              "masked_share": mask_px / (info.frames * img.shape[0] * img.shape[1]),
+              "unknown_share_of_mask": unknown_px / mask_px if mask_px else 0.0,
+              "seconds": round(seconds, 3)}
+    if geometric:
+        record["history_frames"] = int(n_frames)
+    if method in ("telea", "ns", "reproject+telea"):
+        record["radius"] = float(radius)
+    for key, p in (("ckpt", ckpt), ("seg_ckpt", seg_ckpt if source == "segnet" else None)):
+        if p is not None:
+            record[key] = str(p)
+            record[key + "_sha256"] = _sha256_file(Path(p))
+    if stats:
+        record["metrics_vs_background_2"] = {k: float(np.mean([s[k] for s in stats if np.isfinite(s[k])]))
+                                             for k in stats[0]}
+    _record_in_meta(info.seq_dir, hashes, record)
+    return {"out": str(info.seq_dir / OUT_FOLDER), **record}
+
+
+def _record_in_meta(seq_dir: Path, hashes: dict, record: dict) -> None:
+    import yaml
+
+    meta_p = seq_dir / "vogen.yaml"
+    if not meta_p.is_file():
+        return                                             # not a vogen sequence: nothing to keep in sync
+    meta = yaml.safe_load(meta_p.read_text(encoding="utf-8"))
+    enc = dict(meta.get("encodings", {}))
+    enc[OUT_FOLDER] = f"png rgb8 sRGB, dynamic actors inpainted ({record['method']})"
+    meta["encodings"] = enc
+    sha = {k: v for k, v in dict(meta.get("sha256", {})).items() if not k.startswith(OUT_FOLDER + "/")}
+    sha.update(hashes)
+    meta["sha256"] = {k: sha[k] for k in sorted(sha)}
+    meta["inpainting"] = record
+    tmp = seq_dir / ".vogen.yaml.inpaint.tmp"
+    tmp.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None, width=100), encoding="utf-8")
+    os.replace(tmp, meta_p)

@@ -1,0 +1,37 @@
+"""Shared CLI plumbing of `vogen train`, `vogen predict` and `vogen vo-classic`: every expected
+failure (bad option, missing data, bad checkpoint, no CUDA) is one line on stderr and exit status 2."""
+from __future__ import annotations
+
+import sys
+
+import click
+
+
+def fail(prog: str, message: str):
+    click.echo(f"{prog}: error: {message}", err=True)
+    sys.exit(2)
+
+
+def one_line_command(prog: str):
+    class _OneLine(click.Command):
+        def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+            from vo.deepvo.errors import VOError
+
+            try:
+                rv = super().main(args=args, prog_name=prog_name or prog, complete_var=complete_var,
+                                  standalone_mode=False, **extra)
+            except click.exceptions.Exit as e:     # pragma: no cover
+                sys.exit(e.exit_code)
+            except click.ClickException as e:
+                fail(prog, f"{e.format_message()} (see --help)")
+            except click.Abort:
+                fail(prog, "aborted")
+            except VOError as e:
+                fail(prog, str(e))
+            except KeyboardInterrupt:
+                fail(prog, "interrupted")
+            if standalone_mode:
+                sys.exit(rv if isinstance(rv, int) else 0)
+            return rv
+
+    return _OneLine
