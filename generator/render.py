@@ -1,7 +1,10 @@
 """Offscreen rendering of a `World` with pyrender (OSMesa by default, EGL optional).
 
 Two GL contexts, each with its own copy of the scene:
-- the *colour* context renders RGB with 4x MSAA (anti-aliased like a real camera);
+- the *colour* context renders RGB; with framebuffer objects (EGL) through pyrender's 4x MSAA buffer.
+  pyrender's OSMesa platform renders to the window buffer instead, which has one sample, so under
+  OSMesa (the default) colour is not anti-aliased: mipmapped textures limit texture aliasing, edges
+  stay hard;
 - the *label* context renders, without MSAA, per-vertex label colours that encode
   (semantic trainId, instance id) exactly, and the z-buffer that gives metric depth. Without MSAA no
   pixel blends two labels, and depth belongs to the same surface as the label.
