@@ -37,3 +37,11 @@ def test_freeze_then_regress_detects_a_change(tmp_path):
     assert "changed  sequences/00/image_2/000001.png" in text and "PSNR" in text
     assert run_regress(cases, update=True, echo=lines.append) == 0
     assert run_regress(cases, echo=lines.append) == 0
+
+
+def test_generator_output_matches_the_frozen_ci_case():
+    """The small frozen case: any change to what the generator writes fails here. If the change is
+    intended, re-freeze with `vogen bench regress --update --case ci-town` and commit the result."""
+    lines = []
+    changed = run_regress(FROZEN_DIR / "cases.yaml", only=["ci-town"], echo=lines.append)
+    assert changed == 0, "\n".join(lines)

@@ -1,0 +1,108 @@
+vogen_version: 0.1.0
+seed: 0
+preset: town
+sequence: '00'
+fps: 10.0
+camera: {width: 310, height: 94, fx: 179.5691861402095, fy: 179.714, cx: 151.67588074133764, cy: 46.303925,
+  baseline_m: 0.54, height_m: 1.65, forward_m: 0.8}
+gl: osmesa
+stereo: true
+scene:
+  layout: grid
+  blocks: {x: 5, y: 4, min_size_m: 62.0, max_size_m: 95.0, outer_m: 60.0}
+  curved: {radius_m: 180.0, wobble: 0.22, side_streets: 6}
+  highway: {length_m: 3000.0, min_curve_radius_m: 600.0}
+  road: {lanes_per_direction: 1, lane_width_m: 3.5, parking_lane_m: 2.3, median_m: 0.0, shoulder_m: 0.0,
+    sidewalk_width_m: 3.2, curb_height_m: 0.15, corner_radius_m: 6.0, speed_limit_mps: 13.9}
+  markings: {centre_line: dashed, lane_lines: dashed, edge_lines: false, stop_lines: true, crosswalks: true}
+  buildings: 322
+  trees: {spacing_m: 13.0, probability: 0.65, min_height_m: 6.0, max_height_m: 11.0, roadside_belt: false}
+  street_lights: {spacing_m: 32.0}
+  signs: {probability: 0.7}
+  parked_cars: 533
+  traffic: {default: 40.0}
+  ground: {margin_m: 600.0, far_ring: true, hills: 18}
+  sky_color: [168, 196, 226]
+  sun: {azimuth_deg: 135.0, elevation_deg: 48.0, strength: 0.62, ambient: 0.52}
+  simulation: {}
+  name: town
+  seed: 0
+  min_route_length_m: 210.8
+  route_length_m: 436.53000941749815
+  triangles: 141819
+  grid_x_m: [-191.7, -120.39999999999999, -52.80000000000001, 10.299999999999983, 96.89999999999998, 191.7]
+  grid_y_m: [-151.9, -75.7, -5.599999999999994, 60.599999999999994, 151.9]
+  route_loop_nodes:
+  - [4, 3]
+  - [3, 3]
+  - [3, 1]
+  - [4, 1]
+  blocks_used: [5, 4]
+simulation:
+  physics: {timestep_s: 0.002, integrator: implicitfast, control_rate_hz: 100.0, settle_s: 1.5, substeps_per_frame: 50,
+    fps: 10.0, control_every_steps: 5, ground: plane}
+  vehicle: {mass_total_kg: 1500.0, inertia_roll_kgm2: 550.0, inertia_pitch_kgm2: 2300.0, inertia_yaw_kgm2: 2600.0,
+    wheelbase_m: 2.7, cg_to_front_axle_m: 1.2, cg_height_m: 0.55, track_m: 1.58, wheel_radius_m: 0.31,
+    wheel_mass_kg: 22.0, wheel_spin_inertia_kgm2: 0.9, upright_mass_kg: 18.0, suspension_freq_front_hz: 1.35,
+    suspension_freq_rear_hz: 1.5, suspension_damping_ratio: 0.35, suspension_travel_m: 0.09, antiroll_front_n_per_m: 14000.0,
+    antiroll_rear_n_per_m: 8000.0, tyre_friction: 1.0, tyre_solref_timeconst_s: 0.01, wheel_bearing_damping_nms: 0.05,
+    max_steer_rad: 0.61, steer_kp_nm_per_rad: 4000.0, steer_kv_nms_per_rad: 120.0, drive: rear, max_drive_torque_nm: 1600.0,
+    max_power_w: 80000.0, max_brake_torque_nm: 6000.0, brake_front_share: 0.65, brake_kv_nms_per_rad: 4000.0,
+    drag_area_m2: 0.65, rolling_resistance: 0.012, length_m: 4.5, width_m: 1.8, height_m: 1.45, corner_sprung_mass_front_kg: 372.22222222222223,
+    spring_rate_front_n_per_m: 26781.171542355973, damper_rate_front_ns_per_m: 2210.1104318004195, spring_ref_front_m: -0.1363457903335163,
+    corner_sprung_mass_rear_kg: 297.77777777777777, spring_rate_rear_n_per_m: 26450.539794919478, damper_rate_rear_ns_per_m: 1964.542606044817,
+    spring_ref_rear_m: -0.11044009017014819, sprung_mass_kg: 1340.0, cg_to_rear_axle_m: 1.5000000000000002}
+  controller: {lookahead_min_m: 3.0, lookahead_time_s: 0.45, lookahead_max_m: 15.0, steer_rate_max_rad_s: 0.6,
+    speed_kp_per_s: 1.2, speed_ki_per_s2: 0.3, speed_integral_max_mps: 3.0, speed_preview_s: 0.3, curvature_smoothing_m: 2.0,
+    profile_step_m: 0.5, curve_window_m: 4.0}
+  driver: {cruise_factor: 0.8434196581741733, lat_accel_max_mps2: 2.233547556472052, accel_mps2: 1.3536990087302008,
+    decel_mps2: 2.171011140664342, initial_speed_mps: 0.0, start_s_m: 0.0, stop_margin_m: 2.0}
+  seed: 0
+  body_frame:
+    origin_in_chassis_m: [1.1077518387025975e-05, 0.0, -0.5494517133499724]
+    rest_height_of_chassis_cg_m: 0.5494517134616398
+    note: x forward, y left, z up; origin on the ground below the chassis centre of mass at rest
+  route: {closed: true, points: 874, length_m: 436.53000941749815, laps_unrolled: 2, planned_max_speed_mps: 11.72353324862101}
+traffic:
+  level: 40.0
+  requested: {vehicles: 28, pedestrians: 24}
+  actual: {vehicles: 28, pedestrians: 24}
+  kinds: {car: 22, van: 4, truck: 0, bicycle: 2, person: 24}
+  intersections: 30
+  signalised: 12
+  notes: []
+  pedestrian_passes: 0
+  model: kinematic MuJoCo mocap bodies, IDM car following, zone reservations, 2-phase traffic lights at
+    a share of 4-way junctions
+  ego_contacts: 0
+  ego_stopped_frames: {}
+  first_actor_id: 1565
+  road_roughness: 0.0
+  mask_parked: false
+  objects_file: objects.txt (KITTI tracking style, see its header line)
+weather: {kind: clear, density: 0.0}
+random_streams: numpy SeedSequence([seed, crc32(name)]) for scene, route, ego, traffic, weather
+pose_convention: left camera (image_2) to frame-0 camera, row-major 3x4, x right y down z forward
+up_in_pose_frame: [3.999962851905186e-23, -1.0, 5.8301426138182054e-21]
+pixel_convention: pixel (u, v) is the ray K^-1 (u, v, 1); integer u, v are pixel centres
+frames: 3
+encodings: {image_2: png rgb8 sRGB, image_3: png rgb8 sRGB, depth_2: 'png uint16 z-depth metres*256, 0
+    = no depth', instance_2: 'png uint16 instance id, 0 = stuff, stable across frames', semantic_2: 'png
+    uint8 Cityscapes trainId, 10 = sky, 255 = void', mask_2: 'png uint8 255 = dynamic actor, 0 = static',
+  background_2: 'png rgb8 sRGB, dynamic actors removed', background_depth_2: 'png uint16 z-depth metres*256,
+    dynamic actors removed'}
+poses_file: ../../poses/00.txt
+sha256: {background_2/000000.png: 6ce5b314a39d4868fb1d96e12ff3567cf1d8d05e4775d55f966e8211dd0793fa, background_2/000001.png: 853b6ba682bb4224dabb9e32a785afdbe9ff08dd67928dde49484ddef74f5ae1,
+  background_2/000002.png: 74261e72513ef8ac1e521f023c723e0717abe28bbd5d2f792fe24bb398f6f39b, background_depth_2/000000.png: 5868711d4f73ce2a51599dc0bae73efc726c78848000243b8ab9c8e7f74bf6a4,
+  background_depth_2/000001.png: 7c093f52760f3f6aea1e26a5502cac862009d1e621089f2fbc21efc46516cfbc, background_depth_2/000002.png: a1569c5bee2548184600cb2b42dca42e17f88bdf987f1fe878c8b52a8ab82d3b,
+  calib.txt: 4de16084a2ac9c5fd8bc6d7175d56c3f06ef7e34b3952c07132a4aa3b9ae2246, depth_2/000000.png: 260d9a08e058e4a5ec11998fd393d84193101f2d9e77a9e66b8c19d5f66b7c35,
+  depth_2/000001.png: 955b34504898a4530978a5d5c54a2fd30559def52ca2231ca67bceb8bcd1ceee, depth_2/000002.png: 612dab9251ff7481361ac78f660d9d047ee6e8204851888297c0997ab06f84a0,
+  image_2/000000.png: 1fdf95e5e857e4ae2abf2637761aebd38c4b9a285a87f308c9562612113d3e50, image_2/000001.png: a3f81de23582fe1f54a673cff5b25ca8b21f5726b19fbdefb3270e67497d3f4d,
+  image_2/000002.png: 5cfd81b6223837cde071ae64a5d4bc78443f32d975059859f38044d1c8a366cd, image_3/000000.png: 606f079360ca2275232ab3195eb769217dc5d2b347e60d200ea5e8e8e2a2f35b,
+  image_3/000001.png: 20da336199375d340cc30abcc91457fce306b9c860aa4ff383907a0f05c4189a, image_3/000002.png: 582ee4b0915e1ed980a55276f4525b172c273174321db8c7277e11fe4d644d78,
+  instance_2/000000.png: de10a27f0ddabb1302688be8064233ab5e57b74aa7c6fcd815909e409f1ae23b, instance_2/000001.png: 8e20aebe6724981399bebd5c8eff0ef399917915401401e8db8841f3d332f428,
+  instance_2/000002.png: 6170c0807035d031a0a3b971837ed2030f02b9a8eaea37560e0986817b38b885, mask_2/000000.png: 3bfd31822866fe5639da919a2358317124157520468bc7cff3fe82f7e55e42f6,
+  mask_2/000001.png: 1bc0f38a740e6715aaf3645e53a043a9d4958291e881388b881f569ea74eb5be, mask_2/000002.png: b243933c4fb83f16f256f20e068524ddcdea5ef4ab55fbc4eb79f4a4b42e3a2c,
+  objects.txt: ab66f62722e842dc1f9b75fe215339500feaef83155643bf240ee3b0c7e2db8b, semantic_2/000000.png: cb77d6e6f8fc83af69a93161fb66e80d150f4a125848d244d2822fa64452d41c,
+  semantic_2/000001.png: 59b1ad31b9a9001dd95daf09f01ae29d043e43572ac13a88f3fd4e52b804edc6, semantic_2/000002.png: 6efbee4109639169570661ab8c4fc9767a007413a6aadbe50cbe7803906d89eb,
+  times.txt: 3b2d82f3252d0a197b14586fe7f650b6d3b120f3a53378277c64f15dfad2fd1d, ../../poses/00.txt: 31c897f804f0c05e827bc95f7919c28f060d29cb234f8b41719da7ac16c6ad12}
