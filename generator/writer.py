@@ -31,6 +31,7 @@ import numpy as np
 import yaml
 
 from vo import kitti
+from vo.kitti import sha256_file  # noqa: F401  (re-exported: generator.check uses it)
 
 DEPTH_SCALE = 256.0
 PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 1]
@@ -82,14 +83,6 @@ def _encode(key: str, value: np.ndarray) -> bytes:
     if not ok:
         raise RuntimeError(f"PNG encoding failed for {key}")
     return buf.tobytes()
-
-
-def sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 class SequenceWriter:

@@ -10,6 +10,17 @@ from pathlib import Path
 import numpy as np
 
 
+def sha256_file(path: str | Path) -> str:
+    """sha256 of a file, streamed (vogen.yaml lists one per file of a sequence)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
 class KittiFormatError(ValueError):
     """A KITTI file is malformed; the message names the file, the line and the problem."""
 

@@ -13,6 +13,7 @@ import numpy as np
 from vo.inpaint.base import NEEDS_CKPT, Frame, InpaintError, METHODS, get_inpainter
 from vo.inpaint.data import open_sequence, read_depth, read_image
 from vo.inpaint.masks import FolderMaskSource, SegNetMaskSource, SemanticMaskSource, dilate
+from vo.kitti import sha256_file
 
 OUT_FOLDER = "inpainted_2"
 MASK_SOURCES = ("auto", "gt", "semantic", "segnet")
@@ -40,14 +41,6 @@ def make_mask_source(info, source: str, seg_ckpt=None, seg_threshold: float = 0.
 
 def _sha256_bytes(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
-
-
-def _sha256_file(p: Path) -> str:
-    h = hashlib.sha256()
-    with open(p, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0, mask_source: str = "auto",
@@ -138,7 +131,7 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
     for key, p in (("ckpt", ckpt), ("seg_ckpt", seg_ckpt if source == "segnet" else None)):
         if p is not None:
             record[key] = str(p)
-            record[key + "_sha256"] = _sha256_file(Path(p))
+            record[key + "_sha256"] = sha256_file(Path(p))
     if stats:
         record["metrics_vs_background_2"] = {k: float(np.mean([s[k] for s in stats if np.isfinite(s[k])]))
                                              for k in stats[0]}
