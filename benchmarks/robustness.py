@@ -10,11 +10,16 @@ interrupted run resumes and adding a system only computes that system:
             (never a re-render: cost grows with conditions x frames);
 3. inpaint  for systems that ask for it, `vogen inpaint` over each condition;
 4. predict  each system is a command line that writes a KITTI pose file; placeholders
-            {vogen} {data} {sequence} {out} {images} are filled in (so users plug in their own VO);
+            {vogen} {python} {data} {sequence} {out} {images} are filled in (so users plug in their own
+            VO); the sha256 of the files in its `requires` (checkpoints) is part of the key; a failing
+            step becomes an n/a row (nothing cached, retried by the next run);
 5. eval     `vo.eval.evaluate` against the ground truth: ATE RMSE (translation m, rotation deg) and
             KITTI t_rel / r_rel.
-Outputs: robustness.csv, robustness.md (rows: conditions; columns per system), degradation.png
-(error against density per weather kind), trajectories/<condition>.png, and one summary score per
+Outputs: robustness.csv, robustness.md (rows: conditions; columns per system; the CSV adds the path
+length ratio est/gt and the distance from the system's own clean estimate, which explain failed physics
+checks), degradation.png (error against density per weather kind, vibration and traffic),
+trajectories/<condition>.png, the compute time per stage (per step in cache/steps.json, so a cached
+rerun still reports what the grid costs), and one summary score per
 system: the mean over perturbed conditions of error / clean error (ImageNet-C's relative
 corruption error, on ATE translation RMSE).
 """
@@ -37,6 +42,7 @@ import yaml
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "robustness.yaml"
 WORLD_KEYS = ("traffic", "road_roughness")      # conditions that need their own render
 WEATHER_KEYS = ("weather", "density")
+WEATHER_KINDS = ("clear", "fog", "rain", "night", "motion-blur")
 
 
 class GridError(Exception):
@@ -62,7 +68,36 @@ class System:
     command: str
     images: str = "image_2"
     inpaint: str | None = None
+    inpaint_args: str = ""      # extra `vogen inpaint` options, e.g. "--ckpt runs/ffc/best.pt"
     requires: list[str] = field(default_factory=list)  # files that must exist (checkpoints)
+
+
+def _flag(key: str, value) -> str:
+    """One `vogen render` option: booleans become --key / --no-key (stereo: false -> --no-stereo)."""
+    opt = key.replace("_", "-")
+    if isinstance(value, bool):
+        return f"--{opt}" if value else f"--no-{opt}"
+    return f"--{opt} {shlex.quote(str(value))}"
+
+
+_FINGERPRINTS: dict = {}
+
+
+def _fingerprint(path: str) -> str:
+    """sha256 of a file a system requires (a checkpoint): a new checkpoint invalidates its predictions."""
+    p = Path(path)
+    st = p.stat() if p.is_file() else None
+    memo = (str(p.resolve()), st.st_size if st else None, st.st_mtime_ns if st else None)
+    if memo not in _FINGERPRINTS:
+        if st is None:          # a folder or something else: its name is all we know
+            _FINGERPRINTS[memo] = str(p.resolve())
+        else:
+            h = hashlib.sha256()
+            with open(p, "rb") as f:
+                for chunk in iter(lambda: f.read(1 << 20), b""):
+                    h.update(chunk)
+            _FINGERPRINTS[memo] = h.hexdigest()
+    return _FINGERPRINTS[memo]
 
 
 def _key(obj) -> str:
@@ -73,14 +108,35 @@ def load_config(path: Path) -> dict:
     try:
         cfg = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError) as e:
-        raise GridError(f"cannot read {path}: {e}") from None
+        raise GridError(f"cannot read {path}: {' '.join(str(e).split())}") from None
     if not isinstance(cfg, dict):
         raise GridError(f"{path}: expected a mapping")
     for key in ("sequences", "conditions", "systems"):
         if not isinstance(cfg.get(key), list) or not cfg[key]:
             raise GridError(f"{path}: '{key}' must be a non-empty list")
+    if "render" in cfg and not isinstance(cfg["render"], dict):
+        raise GridError(f"{path}: 'render' must be a mapping of `vogen render` options")
+    for key in ("sequences", "conditions", "systems"):
+        for item in cfg[key]:
+            if not isinstance(item, dict):
+                raise GridError(f"{path}: every entry of '{key}' must be a mapping, got {item!r}")
+        names = [i.get("name") for i in cfg[key] if key != "sequences"]
+        dup = sorted({n for n in names if names.count(n) > 1 and n is not None})
+        if dup:
+            raise GridError(f"{path}: duplicate {key[:-1]} name(s) {dup}")
     conds = []
     for c in cfg["conditions"]:
+        if c.get("weather") is not None:
+            kinds = str(c["weather"]).replace(":", "+").replace(",", "+").split("+")
+            bad = [k for k in kinds if k and not k.replace(".", "").isdigit() and k not in WEATHER_KINDS]
+            if bad:
+                raise GridError(f"{path}: condition {c.get('name')}: unknown weather {bad} "
+                                f"(kinds: {', '.join(WEATHER_KINDS)})")
+            if not isinstance(c.get("density"), (int, float)) or not 0 <= c["density"] <= 100:
+                raise GridError(f"{path}: condition {c.get('name')}: weather needs a density 0..100")
+        for k in WORLD_KEYS:
+            if c.get(k) is not None and (not isinstance(c[k], (int, float)) or not 0 <= c[k] <= 100):
+                raise GridError(f"{path}: condition {c.get('name')}: {k} must be 0..100")
         unknown = set(c) - {"name", *WORLD_KEYS, *WEATHER_KEYS}
         if unknown or "name" not in c:
             raise GridError(f"{path}: condition {c}: needs a name; unknown key(s) {sorted(unknown)}")
@@ -89,7 +145,7 @@ def load_config(path: Path) -> dict:
         raise GridError(f"{path}: the first condition must be the clean reference")
     systems = []
     for s in cfg["systems"]:
-        unknown = set(s) - {"name", "command", "images", "inpaint", "requires"}
+        unknown = set(s) - {"name", "command", "images", "inpaint", "inpaint_args", "requires"}
         if unknown or "name" not in s or "command" not in s:
             raise GridError(f"{path}: system {s.get('name')}: needs name and command; unknown {sorted(unknown)}")
         systems.append(System(**s))
@@ -104,12 +160,42 @@ class Grid:
         self.cache = self.out / "cache"
         self.stage_seconds: dict[str, float] = {}
         self.vogen = f"{shlex.quote(sys.executable)} -m generator.cli"
+        self.calls: list[tuple[str, str]] = []   # (stage, command) of every step computed in this run
+        # Seconds each step took when it was computed (kept in the cache, so a resumed or cached run still
+        # reports what the whole grid costs), and the steps this run used.
+        self.steps_file = self.cache / "steps.json"
+        try:
+            self.step_seconds: dict[str, list] = json.loads(self.steps_file.read_text())
+        except (OSError, ValueError):
+            self.step_seconds = {}
+        self.used: dict[str, None] = {}
+        self.failures: list[str] = []
 
     # -- running steps ------------------------------------------------------------------------------
-    def _run(self, stage: str, cmd: str) -> None:
+    def _use(self, stage: str, step: Path) -> None:
+        self.used[str(step.relative_to(self.cache))] = None
+
+    def grid_seconds(self) -> dict[str, float]:
+        """Compute time per stage of every step this run used, cached or not (when it was computed)."""
+        out: dict[str, float] = {}
+        for step in self.used:
+            if step in self.step_seconds:
+                stage, sec = self.step_seconds[step]
+                out[stage] = out.get(stage, 0.0) + sec
+        return out
+
+    def _run(self, stage: str, cmd: str, step: Path | None = None) -> None:
+        self.calls.append((stage, cmd))
         t0 = time.perf_counter()
         r = subprocess.run(cmd, shell=True, capture_output=True, text=True)
-        self.stage_seconds[stage] = self.stage_seconds.get(stage, 0.0) + time.perf_counter() - t0
+        sec = time.perf_counter() - t0
+        self.stage_seconds[stage] = self.stage_seconds.get(stage, 0.0) + sec
+        if r.returncode == 0 and step is not None:
+            self.step_seconds[str(step.relative_to(self.cache))] = [stage, round(sec, 3)]
+            self.cache.mkdir(parents=True, exist_ok=True)
+            tmp = self.steps_file.with_suffix(".tmp")
+            tmp.write_text(json.dumps(self.step_seconds, indent=0, sort_keys=True))
+            tmp.replace(self.steps_file)
         if r.returncode != 0:
             tail = (r.stderr or r.stdout).strip().splitlines()[-1:] or ["(no output)"]
             raise GridError(f"{stage} failed ({cmd}): {tail[0]}")
@@ -120,9 +206,10 @@ class Grid:
         if not (root / "sequences" / "00" / "vogen.yaml").is_file():
             if root.exists():
                 shutil.rmtree(root)
-            args = [f"--{k.replace('_', '-')} {shlex.quote(str(v))}" for k, v in params.items()]
+            args = [_flag(k, v) for k, v in params.items()]
             self._run("render", f"{self.vogen} render {' '.join(args)} --sequence 00 --no-preview "
-                                f"--out {shlex.quote(str(root))}")
+                                f"--out {shlex.quote(str(root))}", root)
+        self._use("render", root)
         return root
 
     def weather(self, src: Path, cond: Condition) -> Path:
@@ -133,28 +220,37 @@ class Grid:
             if root.exists():
                 shutil.rmtree(root)
             self._run("weather", f"{self.vogen} weather {shlex.quote(str(src))} --sequence 00 "
-                                 f"--weather {cond.weather} --density {cond.density} --out {shlex.quote(str(root))}")
+                                 f"--weather {cond.weather} --density {cond.density} --out {shlex.quote(str(root))}", root)
+        self._use("weather", root)
         return root
 
-    def inpaint(self, data: Path, method: str) -> Path:
-        root = self.cache / "inpaint" / _key([data.name, data.parent.name, method])
+    def inpaint(self, data: Path, method: str, extra: str = "") -> Path:
+        root = self.cache / "inpaint" / _key([data.name, data.parent.name, method, extra])
         if not (root / "sequences" / "00" / "vogen.yaml").is_file():
             if root.exists():
                 shutil.rmtree(root)
             shutil.copytree(data, root)
             self._run("inpaint", f"{self.vogen} inpaint --data {shlex.quote(str(root))} --sequence 00 "
-                                 f"--method {shlex.quote(method)}")
+                                 f"--method {shlex.quote(method)} --quiet {extra}".rstrip(), root)
+        self._use("inpaint", root)
         return root
 
     def predict(self, system: System, data: Path) -> Path:
-        out = self.cache / "predict" / system.name / f"{_key([system.command, system.images, data.name, data.parent.name])}.txt"
+        key = _key([system.command, system.images, data.name, data.parent.name,
+                    {p: _fingerprint(p) for p in system.requires}])
+        out = self.cache / "predict" / system.name / f"{key}.txt"
         if not out.is_file():
             out.parent.mkdir(parents=True, exist_ok=True)
             tmp = out.with_suffix(".partial")
-            cmd = system.command.format(vogen=self.vogen, data=shlex.quote(str(data)), sequence="00",
-                                        out=shlex.quote(str(tmp)), images=system.images)
-            self._run("predict", cmd)
+            try:
+                cmd = system.command.format(vogen=self.vogen, python=shlex.quote(sys.executable),
+                                            data=shlex.quote(str(data)), sequence="00",
+                                            out=shlex.quote(str(tmp)), images=system.images)
+            except (KeyError, IndexError, ValueError) as e:
+                raise GridError(f"system {system.name}: bad placeholder in its command ({e})") from None
+            self._run(f"predict {system.name}", cmd, out)
             tmp.replace(out)
+        self._use(f"predict {system.name}", out)
         return out
 
     # -- the grid -----------------------------------------------------------------------------------
@@ -175,6 +271,7 @@ class Grid:
         if not ready:
             raise GridError("no system can run (see the messages above)")
         rows = []
+        clean_est: dict = {}     # (sequence, system) -> the estimate on the clean condition
         total = len(self.cfg["sequences"]) * len(conds) * len(ready)
         bar = tqdm(total=total, desc="robustness grid", unit="run", file=sys.stderr)
         for seq in self.cfg["sequences"]:
@@ -184,17 +281,28 @@ class Grid:
                 data = self.weather(base, cond)
                 gt = kitti.read_poses(data / "poses" / "00.txt")
                 for s in ready:
-                    src = self.inpaint(data, s.inpaint) if s.inpaint else data
-                    est_path = self.predict(s, src)
-                    t0 = time.perf_counter()
-                    est = kitti.read_poses(est_path)
                     try:
+                        src = self.inpaint(data, s.inpaint, s.inpaint_args) if s.inpaint else data
+                        est_path = self.predict(s, src)
+                    except GridError as e:  # one failing system/condition must not lose the grid
+                        self.echo(f"{s.name} on {cond.name}: {e}")
+                        self.failures.append(f"{s.name} on {cond.name}: {e}")
+                        rows.append(_row(seq, cond, s, None, None, data / "poses" / "00.txt"))
+                        bar.update(1)
+                        continue
+                    t0 = time.perf_counter()
+                    res, diag = None, {}
+                    try:
+                        est = kitti.read_poses(est_path)
+                        if cond is conds[0]:
+                            clean_est[(id(seq), s.name)] = est
+                        diag = _diagnostics(gt, est, clean_est.get((id(seq), s.name)))
                         res = evaluate(Trajectory(gt, name="gt"), Trajectory(est, name=s.name), align="se3")
-                    except EvalError as e:  # e.g. a system that reports no motion: no SE(3) alignment
+                    except (EvalError, ValueError, OSError) as e:  # e.g. no motion: no SE(3) alignment
                         self.echo(f"{s.name} on {cond.name}: not evaluable ({e})")
-                        res = None
+                        self.failures.append(f"{s.name} on {cond.name}: not evaluable ({e})")
                     self.stage_seconds["eval"] = self.stage_seconds.get("eval", 0.0) + time.perf_counter() - t0
-                    rows.append(_row(seq, cond, s, res, est_path, data / "poses" / "00.txt"))
+                    rows.append({**_row(seq, cond, s, res, est_path, data / "poses" / "00.txt"), **diag})
                     bar.update(1)
         bar.close()
         return rows
@@ -206,13 +314,30 @@ def _row(seq: dict, cond: Condition, s: System, res, est_path: Path, gt_path: Pa
     return {
         "sequence": f"{seq.get('preset', 'town')}-{seq.get('seed', 0)}",
         "condition": cond.name, "weather": cond.weather or "", "density": cond.density,
+        "traffic": cond.traffic, "road_roughness": cond.road_roughness,
         "system": s.name,
         "ate_trans_rmse_m": res.ate_trans.rmse if res is not None else nan,
         "ate_rot_rmse_deg": res.ate_rot.rmse if res is not None else nan,
         "t_rel_pct": kit.t_rel_pct if kit is not None else None,
         "r_rel_deg_per_100m": kit.r_rel_deg_per_100m if kit is not None else None,
-        "estimate": str(est_path), "ground_truth": str(gt_path),
+        "path_ratio": nan, "dev_from_clean_m": nan,
+        "estimate": str(est_path) if est_path else "", "ground_truth": str(gt_path),
     }
+
+
+def _diagnostics(gt, est, clean_est) -> dict:
+    """Path length of the estimate / the ground truth's (a scale bias shows here), and the RMS distance
+    (m, frame-0 referenced, unaligned) of the estimate from the same system's clean estimate: how much the
+    perturbation changed the output, whether or not that moved it towards the truth."""
+    import numpy as np
+
+    def length(p):
+        return float(np.linalg.norm(np.diff(p[:, :3, 3], axis=0), axis=1).sum())
+
+    out = {"path_ratio": length(est) / max(length(gt), 1e-9), "dev_from_clean_m": float("nan")}
+    if clean_est is not None and len(clean_est) == len(est):
+        out["dev_from_clean_m"] = float(np.sqrt(np.mean(np.sum((est[:, :3, 3] - clean_est[:, :3, 3]) ** 2, 1))))
+    return out
 
 
 def summarize(rows: list[dict]) -> tuple[dict, list[str]]:
@@ -224,26 +349,42 @@ def summarize(rows: list[dict]) -> tuple[dict, list[str]]:
     for (system, seq), conds in by.items():
         clean = next(iter(conds.values()))  # the first condition is the clean reference
         ref = max(clean["ate_trans_rmse_m"], 1e-9)
-        rel = [c["ate_trans_rmse_m"] / ref for name, c in conds.items() if c is not clean]
+        rel = [c["ate_trans_rmse_m"] / ref for name, c in conds.items()
+               if c is not clean and not math.isnan(c["ate_trans_rmse_m"]) and not math.isnan(ref)]
         scores.setdefault(system, []).extend(rel)
         for kind in ("fog", "rain"):
             lo = [c for c in conds.values() if c["weather"] == kind and c["density"] == 25]
             hi = [c for c in conds.values() if c["weather"] == kind and c["density"] == 75]
             if lo and hi:
                 ok = hi[0]["ate_trans_rmse_m"] > lo[0]["ate_trans_rmse_m"]
+                h, l = hi[0], lo[0]
+                why = ""
+                if not ok and not math.isnan(h.get("path_ratio", float("nan"))):
+                    why = (f"; path length est/gt {clean.get('path_ratio', float('nan')):.2f} clean, "
+                           f"{l['path_ratio']:.2f} at 25, {h['path_ratio']:.2f} at 75; distance from its own clean "
+                           f"estimate {l.get('dev_from_clean_m', float('nan')):.2f} m at 25, "
+                           f"{h.get('dev_from_clean_m', float('nan')):.2f} m at 75")
                 checks.append(f"{system} on {seq}: {kind} 75 {'>' if ok else '<='} {kind} 25 "
-                              f"({hi[0]['ate_trans_rmse_m']:.3f} vs {lo[0]['ate_trans_rmse_m']:.3f} m)"
-                              + ("" if ok else "  <- expected physics NOT reproduced"))
+                              f"({h['ate_trans_rmse_m']:.3f} vs {l['ate_trans_rmse_m']:.3f} m)"
+                              + ("" if ok else f"  <- expected physics NOT reproduced{why}"))
     return {s: sum(v) / len(v) for s, v in scores.items() if v}, checks
 
 
-def write_reports(rows: list[dict], out: Path, stage_seconds: dict, echo=print) -> None:
+def write_reports(rows: list[dict], out: Path, stage_seconds: dict, echo=print, failures=(),
+                  grid_seconds: dict | None = None, cfg: dict | None = None) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    fields = list(rows[0].keys())
+    fields = list(dict.fromkeys(k for r in rows for k in r))
+
+    def rel(path: str) -> str:   # cache paths relative to the report folder (the CSV is committed)
+        try:
+            return str(Path(path).resolve().relative_to(out.resolve())) if path else path
+        except ValueError:
+            return path
+
     with open(out / "robustness.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields)
+        w = csv.DictWriter(f, fieldnames=fields, restval="")
         w.writeheader()
-        w.writerows(rows)
+        w.writerows({**r, "estimate": rel(r["estimate"]), "ground_truth": rel(r["ground_truth"])} for r in rows)
     scores, checks = summarize(rows)
     systems = sorted({r["system"] for r in rows})
     conds = list(dict.fromkeys(r["condition"] for r in rows))
@@ -264,10 +405,33 @@ def write_reports(rows: list[dict], out: Path, stage_seconds: dict, echo=print) 
                 vals = [r[k] for r in sel if r[k] is not None]
                 cells.append(fmt(sum(vals) / len(vals)) if vals else "n/a")
         lines.append(f"| {c} | " + " | ".join(cells) + " |")
-    lines += ["", "Summary (mean over perturbed conditions of ATE translation RMSE / clean; 1 = unaffected):", ""]
+    if cfg is not None:
+        lines += ["", "Sequences: " + "; ".join(
+            f"{q.get('preset', 'town')} seed {q.get('seed', 0)}, {q.get('frames', 100)} frames" for q in cfg["sequences"])
+            + " (render options: " + ", ".join(f"{k} {v}" for k, v in cfg["render"].items()) + ")."]
+        lines += ["", "Conditions: " + "; ".join(
+            f"{c.name} = " + (", ".join(f"{k} {v}" for k, v in
+                                        {"weather": c.weather, "density": c.density, **c.world}.items()
+                                        if v is not None) or "the clean render") for c in cfg["conditions"]) + "."]
+        lines += ["", "Systems:", ""] + [
+            f"- {s.name}: `{s.command}`" + (f" on {s.images} after `vogen inpaint --method {s.inpaint}`"
+                                            if s.inpaint else "") for s in cfg["systems"]]
+    lines += ["", "Rotation ATE is the orientation error after the SE(3) alignment that best fits the "
+              "positions: for an estimate whose shape is wrong the fitted rotation, and so this error, can be "
+              "large (up to 180 deg).", ""]
+    lines += ["Summary (mean over perturbed conditions of ATE translation RMSE / clean; 1 = unaffected):", ""]
     lines += [f"- {s}: {scores[s]:.2f}" for s in systems if s in scores]
     lines += ["", "Expected physics (error at density 75 above density 25):", ""] + [f"- {c}" for c in checks]
-    lines += ["", "Wall time per stage: " + ", ".join(f"{k} {v:.1f} s" for k, v in stage_seconds.items())]
+    if failures:
+        lines += ["", "Failed steps (n/a above; rerun to retry, nothing of them was cached):", ""]
+        lines += [f"- {f}" for f in failures]
+    if grid_seconds:
+        total = sum(grid_seconds.values())
+        lines += ["", "Compute time of the whole grid per stage (wall seconds of each step when it was computed, "
+                  "cached or not): " + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(grid_seconds.items()))
+                  + f"; sum {total:.1f} s ({total / 60:.1f} min)"]
+    lines += ["", "Wall time of this run per stage (cached steps cost 0): "
+              + ", ".join(f"{k} {v:.1f} s" for k, v in stage_seconds.items())]
     (out / "robustness.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     _plots(rows, out)
     echo("\n".join(lines))
@@ -283,18 +447,33 @@ def _plots(rows: list[dict], out: Path) -> None:
     from vo import kitti
 
     systems = sorted({r["system"] for r in rows})
-    kinds = sorted({r["weather"] for r in rows if r["weather"]})
+
+    def family(r):   # (curve, x): weather kinds by density, vibration by road roughness, traffic by density
+        if r["weather"]:
+            return r["weather"], r["density"]
+        if r.get("road_roughness") is not None:
+            return "vibration", r["road_roughness"]
+        if r.get("traffic") is not None:
+            return "traffic", r["traffic"]
+        return None, None
+
+    kinds = list(dict.fromkeys(family(r)[0] for r in rows if family(r)[0]))
     if kinds:
-        fig, axes = plt.subplots(1, len(kinds), figsize=(4.5 * len(kinds), 3.5), squeeze=False)
+        fig, axes = plt.subplots(1, len(kinds), figsize=(4.0 * len(kinds), 3.5), squeeze=False)
         for ax, kind in zip(axes[0], kinds):
             for s in systems:
                 clean = [r["ate_trans_rmse_m"] for r in rows if r["system"] == s and r["condition"] == rows[0]["condition"]]
-                pts = sorted((r["density"], r["ate_trans_rmse_m"]) for r in rows if r["system"] == s and r["weather"] == kind)
+                by_x = {}
+                for r in rows:
+                    if r["system"] == s and family(r)[0] == kind:
+                        by_x.setdefault(family(r)[1], []).append(r["ate_trans_rmse_m"])
+                pts = sorted((x, float(np.nanmean(v)) if not all(math.isnan(t) for t in v) else float("nan"))
+                             for x, v in by_x.items())
                 xs = [0] + [p[0] for p in pts]
-                ys = [float(np.mean(clean))] + [p[1] for p in pts]
+                ys = [float(np.nanmean(clean)) if clean else float("nan")] + [p[1] for p in pts]
                 ax.plot(xs, ys, marker="o", label=s)
             ax.set_title(kind)
-            ax.set_xlabel("density")
+            ax.set_xlabel("road roughness" if kind == "vibration" else "density")
             ax.set_ylabel("ATE translation RMSE (m)")
             ax.grid(alpha=0.3)
         axes[0][0].legend()
@@ -303,25 +482,34 @@ def _plots(rows: list[dict], out: Path) -> None:
         plt.close(fig)
     traj_dir = out / "trajectories"
     traj_dir.mkdir(exist_ok=True)
-    for cond in dict.fromkeys(r["condition"] for r in rows):
-        sel = [r for r in rows if r["condition"] == cond]
-        fig, ax = plt.subplots(figsize=(5, 5))
-        gt = kitti.read_poses(sel[0]["ground_truth"])
-        ax.plot(gt[:, 0, 3], gt[:, 2, 3], "k--", label="ground truth")
-        for r in sel:
-            est = kitti.read_poses(r["estimate"])
-            ax.plot(est[:, 0, 3], est[:, 2, 3], label=r["system"])
-        ax.set_title(cond)
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("z (m)")
-        ax.axis("equal")
-        ax.legend()
-        fig.savefig(traj_dir / f"{cond}.png", dpi=100)
-        plt.close(fig)
+    seqs = list(dict.fromkeys(r["sequence"] for r in rows))
+    for seq in seqs:
+        for cond in dict.fromkeys(r["condition"] for r in rows):
+            sel = [r for r in rows if r["condition"] == cond and r["sequence"] == seq]
+            if not sel:
+                continue
+            fig, ax = plt.subplots(figsize=(5, 5))
+            gt = kitti.read_poses(sel[0]["ground_truth"])
+            ax.plot(gt[:, 0, 3], gt[:, 2, 3], "k--", label="ground truth")
+            for r in sel:
+                if r["estimate"]:
+                    est = kitti.read_poses(r["estimate"])
+                    ax.plot(est[:, 0, 3], est[:, 2, 3], label=r["system"])
+            ax.set_title(cond if len(seqs) == 1 else f"{seq} {cond}")
+            ax.set_xlabel("x (m)")
+            ax.set_ylabel("z (m)")
+            ax.axis("equal")
+            ax.legend()
+            fig.savefig(traj_dir / (f"{cond}.png" if len(seqs) == 1 else f"{seq}_{cond}.png"), dpi=100)
+            plt.close(fig)
 
 
-def run_grid(config: Path, out: Path, echo=print) -> None:
+def run_grid(config: Path, out: Path, echo=print) -> "Grid":
     cfg = load_config(config)
     grid = Grid(cfg, out, echo)
+    t0 = time.perf_counter()
     rows = grid.run()
-    write_reports(rows, out, grid.stage_seconds, echo)
+    grid.stage_seconds["total"] = time.perf_counter() - t0
+    write_reports(rows, out, grid.stage_seconds, echo, failures=grid.failures, grid_seconds=grid.grid_seconds(),
+                  cfg=cfg)
+    return grid

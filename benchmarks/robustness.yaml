@@ -1,8 +1,10 @@
 # The robustness grid of `vogen bench robustness` (see benchmarks/robustness.py).
 # Test sequences use seeds that no training set uses (training seeds are < 1000 by convention).
-render: {width: 620, height: 188}
+# 416x128 is the resolution the CPU DeepVO checkpoints were trained at (benchmarks/bench_deepvo.py);
+# clean streets (traffic 0, parked cars stay) so that traffic is a condition of its own.
+render: {width: 416, height: 128, stereo: false, traffic: 0}
 sequences:
-  - {preset: town, seed: 1001, frames: 300}
+  - {preset: town, seed: 1001, frames: 200}
 conditions:
   - {name: clean}
   - {name: rain-25, weather: rain, density: 25}
@@ -32,5 +34,5 @@ systems:
   - name: robust-deepvo
     command: "{vogen} predict --ckpt runs/robust-deepvo/best.pt --data {data} --sequence {sequence} --images {images} --out {out}"
     images: inpainted_2
-    inpaint: reproject+ffc
+    inpaint: reproject+telea   # what `vogen bench train-robust` trains on; reproject+ffc needs inpaint_args: "--ckpt runs/ffc/best.pt"
     requires: [runs/robust-deepvo/best.pt]

@@ -180,6 +180,24 @@ def robustness(config, out_dir):
         raise UserError(str(e)) from None
 
 
+@bench.command("train-robust")
+@click.option("--config", type=click.Path(dir_okay=False), default=None,
+              help="YAML with the batch plan, inpainting and training options "
+                   "(default: benchmarks/train_robust.yaml).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="runs/robust-deepvo",
+              show_default=True, help="Run directory: data/ (the augmentation set), best.pt, losses.csv.")
+def train_robust(config, out_dir):
+    """Build the weather-augmentation set, inpaint it and train the Robust DeepVO the grid evaluates."""
+    from pathlib import Path
+
+    from benchmarks.train_robust import DEFAULT_CONFIG, TrainRobustError, train_robust as run
+
+    try:
+        run(Path(config) if config else DEFAULT_CONFIG, Path(out_dir), echo=click.echo)
+    except TrainRobustError as e:
+        raise UserError(str(e)) from None
+
+
 @bench.command()
 @click.option("--cases", "cases_path", type=click.Path(dir_okay=False), default=None,
               help="Frozen cases YAML (default: benchmarks/frozen/cases.yaml).")
