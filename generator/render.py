@@ -203,14 +203,8 @@ class Renderer:
             colour = np.ascontiguousarray(np.frombuffer(buf, dtype=np.uint8).reshape(rh, rw, 3)[::-1])
             if not depth:
                 return colour, None
-            zb = GL.glReadPixels(x0, gy, rw, rh, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
-            z = np.frombuffer(zb, dtype=np.float32).reshape(rh, rw)[::-1].copy()
-            inf = z == 1.0
-            z = 2.0 * z - 1.0
-            n, f = scene.main_camera_node.camera.znear, scene.main_camera_node.camera.zfar
-            z = (2.0 * n * f) / (f + n - z * (f - n))   # as pyrender linearises
-            z[inf] = 0.0
-            return colour, z
+            cam = scene.main_camera_node.camera
+            return colour, _read_depth_rect(x0, gy, rw, rh, cam.znear, cam.zfar)
 
         inner._configure_forward_pass_viewport = configure_roi
         inner._read_main_framebuffer = read_roi
@@ -239,14 +233,7 @@ class Renderer:
             h = inner.viewport_height
             GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
             GL.glReadBuffer(GL.GL_FRONT)
-            zb = GL.glReadPixels(x0, h - y1, x1 - x0, y1 - y0, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
-            z = np.frombuffer(zb, dtype=np.float32).reshape(y1 - y0, x1 - x0)[::-1].copy()
-            inf = z == 1.0
-            z = 2.0 * z - 1.0
-            n, f = inner._latest_znear, inner._latest_zfar
-            z = (2.0 * n * f) / (f + n - z * (f - n))
-            z[inf] = 0.0
-            return z
+            return _read_depth_rect(x0, h - y1, x1 - x0, y1 - y0, inner._latest_znear, inner._latest_zfar)
 
         inner.read_color_buf, inner.read_depth_buf = colour_buf, depth_buf
 
@@ -489,6 +476,20 @@ class Renderer:
     def close(self) -> None:
         for ctx in (self._colour, self._label):
             ctx["renderer"].delete()
+
+
+def _read_depth_rect(x: int, y: int, w: int, h: int, znear: float, zfar: float) -> np.ndarray:
+    """Read a rectangle (GL window coordinates) of the bound read buffer's z-buffer as metric z-depth,
+    top row first, 0 where nothing was drawn; linearised exactly as pyrender does for full frames."""
+    from OpenGL import GL
+
+    zb = GL.glReadPixels(x, y, w, h, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
+    z = np.frombuffer(zb, dtype=np.float32).reshape(h, w)[::-1].copy()
+    inf = z == 1.0
+    z = 2.0 * z - 1.0
+    z = (2.0 * znear * zfar) / (zfar + znear - z * (zfar - znear))
+    z[inf] = 0.0
+    return z
 
 
 def _single_sample_renderer(pr, width: int, height: int):

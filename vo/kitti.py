@@ -38,19 +38,25 @@ def write_poses(path: str | Path, poses: np.ndarray) -> None:
             f.write(format_row(p[:3, :4].reshape(-1)) + "\n")
 
 
-def _parse_floats(path: Path, lineno: int, tokens: list[str], expected: int) -> list[float]:
-    if len(tokens) != expected:
-        raise KittiFormatError(f"{path}:{lineno}: expected {expected} numbers, found {len(tokens)}")
+def parse_finite(path, lineno: int, tokens: list[str], error: type[Exception]) -> list[float]:
+    """Tokens of one line as finite floats; `error` names the file and line of the first bad token.
+    Shared by every pose-file reader in vo/ (KITTI here, TUM and EuRoC in vo/tools/readers.py)."""
     out = []
     for tok in tokens:
         try:
             v = float(tok)
         except ValueError:
-            raise KittiFormatError(f"{path}:{lineno}: not a number: {tok!r}") from None
+            raise error(f"{path}:{lineno}: not a number: {tok!r}") from None
         if not np.isfinite(v):
-            raise KittiFormatError(f"{path}:{lineno}: non-finite value {tok!r}")
+            raise error(f"{path}:{lineno}: non-finite value {tok!r}")
         out.append(v)
     return out
+
+
+def _parse_floats(path: Path, lineno: int, tokens: list[str], expected: int) -> list[float]:
+    if len(tokens) != expected:
+        raise KittiFormatError(f"{path}:{lineno}: expected {expected} numbers, found {len(tokens)}")
+    return parse_finite(path, lineno, tokens, KittiFormatError)
 
 
 def read_poses(path: str | Path) -> np.ndarray:

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from vo import kitti
+from vo.kitti import parse_finite
 from vo.eval.trajectory import Trajectory
 
 FORMATS = ("kitti", "tum", "euroc")
@@ -68,16 +69,7 @@ def _parse_table(path: Path, min_cols: int, max_cols: int | None, what: str):
         if n < min_cols or (max_cols is not None and n > max_cols):
             want = f"{min_cols}" if max_cols == min_cols else f"at least {min_cols}"
             raise TrajectoryFormatError(f"{path}:{k}: expected {want} numbers ({what}), found {n}")
-        vals = []
-        for t in toks[: (max_cols or min_cols)]:
-            try:
-                v = float(t)
-            except ValueError:
-                raise TrajectoryFormatError(f"{path}:{k}: not a number: {t!r}") from None
-            if not np.isfinite(v):
-                raise TrajectoryFormatError(f"{path}:{k}: non-finite value {t!r}")
-            vals.append(v)
-        rows.append(vals)
+        rows.append(parse_finite(path, k, toks[: (max_cols or min_cols)], TrajectoryFormatError))
         lines.append(k)
     if not rows:
         raise TrajectoryFormatError(f"{path}: empty trajectory file (no pose lines)")
