@@ -179,6 +179,7 @@ def main(argv=None):
     ap.add_argument("--seg-ckpt", default=None, help="also score the segmentation net (IoU of the dynamic classes)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--no-fps", action="store_true")
+    ap.add_argument("--methods", default=None, help="only these methods, comma-separated (default: all)")
     a = ap.parse_args(argv)
     import cv2
     import torch
@@ -194,6 +195,8 @@ def main(argv=None):
     methods = ["telea", "ns", "reproject", "reproject+telea"]
     if a.ckpt:
         methods += ["ffc", "reproject+ffc"]
+    if a.methods:
+        methods = [m for m in a.methods.split(",") if m in methods]
     cases, infos = [], []
     for s in seeds:
         d = load(render(cache, s, a.frames, w, h, a.traffic), s)

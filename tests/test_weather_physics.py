@@ -165,6 +165,91 @@ def test_marshall_palmer_sizes():
     assert len(small) > 500 and abs((small - 0.5).mean() - (1 / lam - 0.5 / (math.exp(lam * 0.5) - 1))) < 0.02
 
 
+# -- the compiled rain path (kernels.py) against the pass-by-pass model --------------------------
+
+def _scene(seed=0):
+    rng = np.random.default_rng(seed)
+    rgb = rng.integers(0, 256, SHAPE + (3,), dtype=np.uint8)
+    depth = np.tile(np.linspace(3.0, 200.0, SHAPE[1], dtype=np.float32), (SHAPE[0], 1))
+    depth[:20] = 0.0                       # sky
+    sem = np.full(SHAPE, 2, np.uint8)      # building
+    sem[:20] = 10
+    sem[60:] = 0                           # road below the horizon
+    return rgb, depth, sem
+
+
+def test_bit_encoder_is_exact():
+    # through the kernel: J = 255 (linear 1), A = E = 0, no streaks -> out = encode(t) for any t given as tmap
+    rng = np.random.default_rng(5)
+    b = color._eotf((np.arange(255) + 0.5) / 255.0).astype(np.float32)
+    x = np.concatenate([rng.random(20_000).astype(np.float32) ** 3, b, np.nextafter(b, np.float32(0)),
+                        np.nextafter(b, np.float32(2)), np.float32([0, 1e-7, 6e-5, 1.0, 1.5, -0.5])])
+    n = len(x) - len(x) % SHAPE[1]
+    tmap = x[:n].reshape(-1, SHAPE[1]).astype(np.float32)
+    h = tmap.shape[0]
+    rgb = np.full((h, SHAPE[1], 3), 255, np.uint8)
+    out = rain.composite_fused(rgb, np.ones((h, SHAPE[1]), np.float32), None, K, [0, 0, 0], 0.0, t_map=tmap)
+    assert np.array_equal(out[..., 0], color.encode(tmap))    # bit for bit, the float32 boundaries included
+    rand = out[..., 0].ravel()[:20_000]                           # and colour-science away from them
+    assert np.array_equal(rand, color.encode_reference(tmap.ravel()[:20_000].astype(np.float64)))
+
+
+def test_fused_extinction_and_wet_road_match_the_pass_by_pass_model():
+    rgb, depth, sem = _scene()
+    A, beta, wet = np.array([0.6, 0.6, 0.6]), 0.01, rain.wetness(10.0)
+    fused = rain.composite_fused(rgb, depth, sem, K, A, beta, wet=wet)
+    lin = rain.wet_road(color.decode(rgb), sem, K, wet, A)
+    ref = color.encode(fog.composite(lin, fog.transmittance_homogeneous(depth, K, beta), A))
+    d = np.abs(fused.astype(int) - ref)
+    # the tabulated transmittance and float order: at most one code. The glossy blur's 9 rows differ at
+    # the road's first and last 4 rows: the fused path blurs the scene (rows beyond the mirrored band
+    # included), the pass-by-pass one the mirrored slab (reflected at its ends)
+    inner = np.r_[0:60, 64:90]
+    assert d[inner].max() <= 1 and (d[inner] > 0).mean() < 0.01
+    assert d[60:].mean() < 1.0
+    sky = fused[:20].reshape(-1, 3)
+    assert np.all(sky == color.encode(A.astype(np.float32)))   # sky = airlight
+
+
+def test_fused_streaks_match_the_coverage_map():
+    rgb, depth, _ = _scene(1)
+    field = rain.DropField(effect_key(2, "rain"), 40.0, [0, -1, 0])
+    cams = [(np.eye(4), np.array([0.0, 0.0, 8.0]), np.array([0.0, 0.05, 0.0]))]
+    layers = rain.streak_layers(field, 1.0, 0.01, cams, K, SHAPE, [depth])[0]
+    cov = rain.streak_coverage(field, 1.0, 0.01, cams, K, SHAPE, [depth])[0]
+    assert cov.max() > 0.01
+    A = np.array([0.5, 0.5, 0.5])
+    fused = rain.composite_fused(rgb, depth, None, K, A, 0.0, layers=layers)
+    prep = rain.fused_prepare(rgb, depth, None, K, A, 0.0)
+    E = prep["args_b"][1]
+    ref = color.encode(rain.apply_streaks(color.decode(rgb), cov, E))
+    d = np.abs(fused.astype(int) - ref)
+    assert d.max() <= 1 and (d > 0).mean() < 0.01
+
+
+def test_streak_splat_equals_splat_then_blur():
+    import cv2
+
+    taps, radii = rain._taps()
+    for k, sigma in ((1, rain.WIDTH_SIGMA_PX[1]), (3, rain.WIDTH_SIGMA_PX[3] / 2)):
+        g = taps[k][rain.TAP_RADIUS - radii[k]: rain.TAP_RADIUS + radii[k] + 1].astype(np.float64)
+        assert abs(g.sum() - 1) < 1e-6
+        # one sample at (u, v) = (10.3, 7.6): bilinear splat, then the same discrete Gaussian (as a filter)
+        bil = np.zeros((20, 24))
+        bil[7, 10], bil[7, 11], bil[8, 10], bil[8, 11] = 0.7 * 0.4, 0.3 * 0.4, 0.7 * 0.6, 0.3 * 0.6
+        ref = cv2.sepFilter2D(bil, -1, g, g, borderType=cv2.BORDER_CONSTANT)
+        ours = np.zeros((20, 24))
+        ox = np.zeros(2 * radii[k] + 2)
+        oy = np.zeros(2 * radii[k] + 2)
+        for o in range(2 * radii[k] + 2):
+            q = o + rain.TAP_RADIUS - radii[k]
+            g0 = taps[k, q] if q < 2 * rain.TAP_RADIUS + 1 else 0.0
+            g1 = taps[k, q - 1] if q >= 1 else 0.0
+            ox[o], oy[o] = 0.7 * g0 + 0.3 * g1, 0.4 * g0 + 0.6 * g1
+        ours[7 - radii[k]: 7 + radii[k] + 2, 10 - radii[k]: 10 + radii[k] + 2] = np.outer(oy, ox)
+        assert np.abs(ours - ref).max() < 1e-6, sigma
+
+
 def test_wet_road_darkens_and_reflects_more_at_grazing_angles():
     assert abs(rain.fresnel_unpolarised(np.array([1.0]))[0] - 0.0204) < 1e-3
     assert rain.fresnel_unpolarised(np.array([0.05]))[0] > 0.6

@@ -50,6 +50,32 @@ def _build_tables():
 DECODE_LUT, _ENC_BASE, _ENC_T1, _ENC_T2 = _build_tables()
 
 
+def _build_bit_tables(shift: int = 13):
+    """The same exact encoder indexed by a float32's bits (for the compiled kernels: no square root,
+    two lookups): bits >> 13 keeps the exponent and 10 mantissa bits, bins 0.1 % wide in relative
+    terms, narrower than the spacing of the 255 (float32) code boundaries, so each bin holds at most
+    one: code(x) = tab[i] + (x >= thr[i]), i = clamp((bits >> 13) - lo, 0, n - 1). Bin 0 gathers every
+    x < 2^-14 (code 0: the first boundary is 1.5e-4) and negatives; the last bin starts at 1.0 (255).
+    NaN is not handled (the kernels never produce it)."""
+    b32 = np.unique(np.concatenate([_ENC_T1[np.isfinite(_ENC_T1)], _ENC_T2[np.isfinite(_ENC_T2)]]))
+    lo = int(np.array([2.0 ** -14], np.float32).view(np.int32)[0]) >> shift
+    hi = int(np.array([1.0], np.float32).view(np.int32)[0]) >> shift
+    n = hi - lo + 1
+    first = ((np.arange(n) + lo) << shift).astype(np.int32).view(np.float32)
+    last = (((np.arange(n) + lo + 1) << shift) - 1).astype(np.int32).view(np.float32)
+    below = np.searchsorted(b32, first, side="right")
+    inside = np.searchsorted(b32, last, side="right") - below
+    assert inside.max() <= 1 and b32[0] > 2.0 ** -14
+    tab = below.astype(np.uint8)
+    tab[0] = 0
+    thr = np.full(n, np.float32(3e38), np.float32)
+    thr[inside == 1] = b32[below[inside == 1]]
+    return tab, thr, lo, n
+
+
+ENC_BIT_TAB, ENC_BIT_THR, ENC_BIT_LO, ENC_BIT_N = _build_bit_tables()
+
+
 def decode(u8: np.ndarray, ws=None) -> np.ndarray:
     """uint8 sRGB (any shape) -> float32 linear [0, 1] through the 256-entry table."""
     import cv2

@@ -123,31 +123,13 @@ class DropField:
 
             raise UserError("rain: the drop field is too large for this camera (lower the resolution or "
                             "the focal length)")
-        k = np.repeat(np.arange(len(ci)), per)                          # class of each cell
-        li = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
-        c2, c1 = cnt[k, 2], cnt[k, 1]
-        g = np.stack([li // (c2 * c1), (li // c2) % c1, li % c2], -1) + i0[k]
-        Vk, cellk = V[k], cell[k]
-        centre = (g + 0.5) * cellk[:, None] + Vk * t
-        cull = (cellk * 0.87 + margin[k])[:, None]
-        inside = np.zeros(len(g), bool)
-        for N, d in planes:
-            inside |= ((np.einsum("nj,nij->ni", centre, N[k]) + d[k]) >= -cull).all(1)
-        g, k = g[inside], k[inside]
-        if not len(g):
-            return np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
-        h = hash_keys(self.key, ci[k], g[:, 0], g[:, 1], g[:, 2])
-        count = np.searchsorted(_POISSON_CDF, uniform01(h, 1), side="right")
-        cidx = np.repeat(np.arange(len(g)), count)
-        if not len(cidx):
-            return np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
-        jj = np.arange(len(cidx)) - np.repeat(np.cumsum(count) - count, count)
-        hj = hash_keys(np.uint64(0), h[cidx].view(np.int64), jj)
-        kd = k[cidx]
-        off = np.stack([uniform01(hj, 2), uniform01(hj, 3), uniform01(hj, 4)], -1)
-        Xw = (g[cidx] + off) * cell[kd][:, None] + V[kd] * t
-        ad, bd = a[kd], b[kd]
-        D = ad - np.log1p(-uniform01(hj, 5) * (1.0 - np.exp(-self.lam * (bd - ad)))) / self.lam
+        from generator.weather.kernels import field_drops
+
+        Ns = np.ascontiguousarray(np.stack([N for N, _ in planes]), np.float64)     # (P, C, 6, 3)
+        ds = np.ascontiguousarray(np.stack([d for _, d in planes]), np.float64)     # (P, C, 6)
+        cull = cell * 0.87 + margin
+        Xw, D, kd = field_drops(np.uint64(self.key), ci.astype(np.int64), a, b, float(self.lam), cell, V, float(t),
+                                i0, cnt, Ns, ds, cull, _POISSON_CDF)
         return Xw, D, V[kd]
 
 
@@ -191,133 +173,90 @@ LENS_F_NUMBER = 2.0
 PIXEL_PITCH_M = 4.65e-6                              # KITTI's Flea2 cameras
 
 
-def streak_coverage(field: DropField, t: float, exposure_s: float, cams: list, K: np.ndarray, shape,
-                    depths: list, ws=None) -> list[np.ndarray]:
-    """Time-integrated drop coverage C (float32 HxW) for each camera.
+def streak_layers(field: DropField, t: float, exposure_s: float, cams: list, K: np.ndarray, shape,
+                  depths: list) -> list:
+    """Per camera, the drops' time-integrated image area as (full-resolution, half-resolution) padded
+    layers (None without drops); streak_coverage turns them into the coverage map C.
 
     cams: list of (T_world_cam at t, v_cam (m/s, camera axes), w_cam (rad/s, camera axes)).
     depths: z-depth per camera (0 = nothing: drops are visible in front of the sky).
     The drop's image is a disc of diameter f D / z widened by defocus (lens focused far away, f/2:
-    blur circle f_px * (f_m / N) / z px); its area, spread along the path, is what the pixels receive.
-    """
+    blur circle f_px * (f_m / N) / z px); its area, spread along the path, is what the pixels receive."""
+    h, w = shape[:2]
+    fx = K[0, 0]
+    coc_px_m = fx * (fx * PIXEL_PITCH_M / LENS_F_NUMBER)     # blur circle (px) x z (m)
+    X, D, V = field.drops(t, exposure_s, [T for T, _, _ in cams], K, shape)
+    return [_splat_streaks(X, V, D, T, vc, wc, K, exposure_s, coc_px_m, depth, h, w) if len(X) else None
+            for (T, vc, wc), depth in zip(cams, depths)]
+
+
+def streak_coverage(field: DropField, t: float, exposure_s: float, cams: list, K: np.ndarray, shape,
+                    depths: list, ws=None) -> list[np.ndarray]:
+    """Time-integrated drop coverage C (float32 HxW, at most 1) for each camera (see streak_layers)."""
     from generator.weather.workspace import scratch
 
     h, w = shape[:2]
-    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
-    coc_px_m = fx * (fx * PIXEL_PITCH_M / LENS_F_NUMBER)     # blur circle (px) x z (m)
-    X, D, V = field.drops(t, exposure_s, [T for T, _, _ in cams], K, shape)
     out = []
-    for (T, vc, wc), depth in zip(cams, depths):
-        layers = None
-        present: set = set()
-        if len(X):
-            R, c = T[:3, :3], T[:3, 3]
-            Xc = (X - c) @ R                       # camera coordinates at t
-            Vc = V @ R - vc                        # relative velocity in camera axes (translation part)
-            z = Xc[:, 2]
-            zz = np.maximum(z, Z_MIN_M)
-            wpx = fx * D * 1e-3 / zz
-            weff = np.hypot(wpx, coc_px_m / zz)
-            speed = np.linalg.norm(Vc, axis=1) + np.linalg.norm(wc) * np.linalg.norm(Xc, axis=1)
-            Lpx = fx * speed * exposure_s / zz
-            u0 = fx * Xc[:, 0] / zz + cx
-            v0 = fy * Xc[:, 1] / zz + cy
-            m = Lpx + 2 + weff
-            keep = ((z > Z_MIN_M) & (wpx >= W_MIN_PX * 0.999) & (u0 > -m) & (u0 < w + m)
-                    & (v0 > -m) & (v0 < h + m))
-            idx = np.nonzero(keep)[0]
-            if len(idx):
-                # samples along the path: 1 px apart, or wider for discs that are blurred anyway
-                spacing = np.maximum(1.0, 1.3 * np.asarray(WIDTH_SIGMA_PX)[np.digitize(weff[idx], WIDTH_EDGES_PX)])
-                ns = np.clip(np.ceil(Lpx[idx] / spacing).astype(np.int64) + 1, 2, 400)
-                di = np.repeat(idx, ns)
-                nsr = np.repeat(ns, ns)
-                local = np.arange(len(di)) - np.repeat(np.cumsum(ns) - ns, ns)
-                tau = (exposure_s * ((local + 0.5) / nsr - 0.5)).astype(np.float32)
-                Xs, Vs = Xc.astype(np.float32)[di], Vc.astype(np.float32)[di]
-                px = Xs[:, 0] + Vs[:, 0] * tau
-                py = Xs[:, 1] + Vs[:, 1] * tau
-                pz = Xs[:, 2] + Vs[:, 2] * tau
-                # the camera's rotation over tau: X' = exp(w tau)^T X ~ X - (w tau) x X
-                if np.any(wc):
-                    a0, a1, a2 = (np.float32(x) * tau for x in wc)
-                    px, py, pz = px - (a1 * pz - a2 * py), py - (a2 * px - a0 * pz), pz - (a0 * py - a1 * px)
-                okz = pz > Z_MIN_M
-                inv = np.where(okz, 1.0 / np.where(okz, pz, 1.0), 0.0).astype(np.float32)
-                u = np.float32(fx) * px * inv + np.float32(cx)
-                v = np.float32(fy) * py * inv + np.float32(cy)
-                ins = okz & (u > -1) & (u < w) & (v > -1) & (v < h)
-                ui = np.clip(np.rint(u), 0, w - 1).astype(np.intp)
-                vi = np.clip(np.rint(v), 0, h - 1).astype(np.intp)
-                scene_z = depth[vi, ui]
-                vis = ins & ((scene_z <= 0) | (pz < scene_z))
-                d_mm = D.astype(np.float32)[di]
-                wd = np.float32(fx * 1e-3) * d_mm * inv
-                area = (np.float32(np.pi / 4) * wd * wd) / nsr
-                we = np.hypot(wd, np.float32(coc_px_m) * inv)
-                cls = np.digitize(we[vis], WIDTH_EDGES_PX)
-                uv, vv, av = u[vis], v[vis], area[vis]
-                layers = []
-                for k in np.unique(cls).tolist():
-                    sel = cls == k
-                    layers.append((k, uv[sel], vv[sel], av[sel]))
+    for layers in streak_layers(field, t, exposure_s, cams, K, shape, depths):
         cov = scratch(ws, f"cov{len(out)}", (h, w))   # consumed by the caller before the next frame
         if cov is None:
             cov = np.zeros((h, w), np.float32)
         else:
             cov.fill(0.0)
         if layers is not None:
-            for k, uk, vk, ak in layers:
-                _splat_add(cov, uk, vk, ak, WIDTH_SIGMA_PX[k], ws, f"splat{k}")
+            _blur_layers(cov, *layers)
         np.clip(cov, 0.0, 1.0, out=cov)
         out.append(cov)
     return out
 
 
-def _splat_add(cov: np.ndarray, u, v, wgt, sigma: float, ws=None, name: str = "splat") -> None:
-    """Bilinear splat of weighted points (u, v within (-1, w) x (-1, h)), blurred by a Gaussian of `sigma`
-    px (0: none), added to cov. Accumulates with np.add.at into a padded (reused) buffer and blurs only
-    the points' bounding box."""
+N_FULL_RES = 2          # width classes splatted at full resolution; the wider ones at half
+TAP_RADIUS = 6          # >= ceil(3 sigma) of every class at its resolution
+SPLAT_PAD = TAP_RADIUS + 2
+
+
+@lru_cache(maxsize=1)
+def _taps():
+    from generator.weather.kernels import gaussian_taps
+
+    s = [x if i < N_FULL_RES else x / 2 for i, x in enumerate(WIDTH_SIGMA_PX)]
+    t = gaussian_taps(s, TAP_RADIUS)
+    t.setflags(write=False)
+    nz = t != 0
+    radii = np.array([int(np.max(np.abs(np.nonzero(row)[0] - TAP_RADIUS))) for row in nz], np.int64)
+    radii.setflags(write=False)
+    return t, radii
+
+
+def _splat_streaks(X, V, D, T, vc, wc, K, exposure_s, coc_px_m, depth, h, w):
+    """The drops' paths splatted and blurred per width class (kernels.splat_streaks): a full-resolution
+    layer (the narrow classes) and a half-resolution one (the wide, blurred classes), both padded."""
+    from generator.weather import kernels
+
+    p = SPLAT_PAD
+    hh, wh = (h + 1) // 2, (w + 1) // 2
+    full = np.zeros((h + 2 * p, w + 2 * p), np.float32)
+    half = np.zeros((hh + 2 * p, wh + 2 * p), np.float32)
+    kernels.splat_streaks(np.ascontiguousarray(X, np.float64), np.ascontiguousarray(V, np.float64),
+                          np.ascontiguousarray(D, np.float64), np.ascontiguousarray(T[:3, :3], np.float64),
+                          np.ascontiguousarray(T[:3, 3], np.float64), np.asarray(vc, np.float64),
+                          np.asarray(wc, np.float64), float(K[0, 0]), float(K[1, 1]), float(K[0, 2]),
+                          float(K[1, 2]), float(exposure_s), float(coc_px_m), Z_MIN_M, W_MIN_PX,
+                          np.ascontiguousarray(depth, np.float32), np.asarray(WIDTH_EDGES_PX, np.float32),
+                          np.asarray(WIDTH_SIGMA_PX, np.float32), *_taps(), N_FULL_RES, full, half, p)
+    return full, half
+
+
+def _blur_layers(cov, full, half):
+    """cov += the full-resolution layer + the half-resolution one upsampled (each half pixel covers 4: x 0.25)."""
     import cv2
 
-    from generator.weather.workspace import scratch
-
     h, w = cov.shape
-    if sigma >= 1.0:
-        # wide discs: splat and blur at half resolution (the blur hides it), then upsample; the
-        # half-resolution pixel centre i sits at full-resolution 2 i + 0.5, and each covers 4 pixels
-        hh, wh = (h + 1) // 2, (w + 1) // 2
-        half = np.zeros((hh, wh), np.float32)
-        _splat_add(half, (u + 0.5) / 2 - 0.5, (v + 0.5) / 2 - 0.5, wgt, sigma / 2, ws, name + "h")
-        up = cv2.resize(half, (2 * wh, 2 * hh), interpolation=cv2.INTER_LINEAR)
-        cov += up[:h, :w] * np.float32(0.25)
-        return
-    pad = int(np.ceil(4 * sigma)) + 1                       # >= 1: room for the corners at -1 and w
-    H, W = h + 2 * pad, w + 2 * pad
-    buf = scratch(ws, name, (H, W))
-    if buf is None:
-        buf = np.zeros((H, W), np.float32)
-    else:
-        buf.fill(0.0)
-    u0 = np.floor(u).astype(np.int64)
-    v0 = np.floor(v).astype(np.int64)
-    fu = (u - u0).astype(np.float32)
-    fv = (v - v0).astype(np.float32)
-    wgt = wgt.astype(np.float32)
-    base = (v0 + pad) * W + (u0 + pad)
-    flat = buf.reshape(-1)
-    np.add.at(flat, base, wgt * (1 - fu) * (1 - fv))
-    np.add.at(flat, base + 1, wgt * fu * (1 - fv))
-    np.add.at(flat, base + W, wgt * (1 - fu) * fv)
-    np.add.at(flat, base + W + 1, wgt * fu * fv)
-    if sigma > 0:
-        r0, r1 = int(v0.min()) + pad - pad, int(v0.max()) + pad + 2 + pad
-        c0, c1 = int(u0.min()) + pad - pad, int(u0.max()) + pad + 2 + pad
-        r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, H), min(c1, W)
-        region = buf[r0:r1, c0:c1]
-        region[...] = cv2.GaussianBlur(np.ascontiguousarray(region), (0, 0), sigma,
-                                       borderType=cv2.BORDER_CONSTANT)
-    cov += buf[pad:pad + h, pad:pad + w]
+    p = SPLAT_PAD
+    hh, wh = (h + 1) // 2, (w + 1) // 2
+    cov += full[p:p + h, p:p + w]
+    up = cv2.resize(half[p:p + hh, p:p + wh], (2 * wh, 2 * hh), interpolation=cv2.INTER_LINEAR)
+    cv2.scaleAdd(up[:h, :w], 0.25, cov, dst=cov)
 
 
 def drop_radiance(lin: np.ndarray, airlight) -> np.ndarray:
@@ -420,3 +359,78 @@ def _fresnel_map(h, w, fx, fy, cx, cy):
     F = fresnel_unpolarised(cos_i).astype(np.float32)
     F.setflags(write=False)
     return F
+
+
+# -- the fused path ------------------------------------------------------------------------------
+
+_DUMMY2 = np.zeros((1, 1), np.float32)
+_DUMMY3 = np.zeros((1, 1, 1), np.float32)
+_DUMMY_U8 = np.zeros((1, 1), np.uint8)
+
+
+def composite_fused(rgb: np.ndarray, depth: np.ndarray, semantic, K: np.ndarray, airlight, beta_per_m: float,
+                    t_map=None, layers=None, wet: float = 0.0, sky_label: int = 10) -> np.ndarray:
+    """Wet road, extinction and streaks over a clean uint8 frame in one compiled pass (kernels.py):
+    the same model as wet_road -> extinction_and_streaks -> color.encode, with the streaks given as
+    `layers` (streak_layers) and E (the drops' radiance) from the dry extinguished frame. `t_map`
+    (float32, e.g. height fog) replaces the homogeneous exp(-beta r)."""
+    return fused_finish(fused_prepare(rgb, depth, semantic, K, airlight, beta_per_m, t_map, wet, sky_label), layers)
+
+
+def fused_prepare(rgb, depth, semantic, K, airlight, beta_per_m, t_map=None, wet=0.0, sky_label=10) -> dict:
+    """Everything composite_fused needs but the streaks: the drops' radiance, the wet road's mirrored
+    scene. Independent of the drops, so it can run while they are splatted (no parallel kernels)."""
+    import cv2
+
+    from generator.weather import color, kernels
+    from generator.weather.geometry import ray_norm
+
+    h, w = depth.shape
+    A = np.asarray(airlight, np.float32).reshape(3)
+    depth = np.ascontiguousarray(depth, np.float32)
+    kfac = ray_norm(depth.shape, K)
+    rgb = np.ascontiguousarray(rgb, np.uint8)
+    ttab = _transmittance_table(float(beta_per_m), float(kfac.max()))
+    tm = _DUMMY2 if t_map is None else np.ascontiguousarray(t_map, np.float32)
+    use_wet = wet > 0 and semantic is not None
+    sem = np.ascontiguousarray(semantic, np.uint8) if use_wet else _DUMMY_U8
+    sky_t = np.float32(0.0 if beta_per_m > 0 else 1.0)      # no extinction: the sky stays
+    m0, m1, m2, r0, r1 = kernels.frame_stats(rgb, depth, kfac, ttab, sky_t, tm, t_map is not None, A, sem, use_wet,
+                                             color.DECODE_LUT, 4)
+    mean = np.array([m0, m1, m2])
+    fov = 0.5 * A.astype(np.float64) + 0.5 * mean           # drop_radiance, from the dry extinguished frame
+    E = (0.94 * fov + 0.06 * mean).astype(np.float32)
+    refl, refl_row0, mirror_src, F = _DUMMY3, 0, np.full(h, -1, np.int64), _DUMMY2
+    if use_wet and r1 > r0:
+        src = np.rint(2 * K[1, 2] - np.arange(r0, r1)).astype(np.int64)
+        src[(src < 0) | (src >= h)] = -1
+        mirror_src[r0:r1] = src
+        ok = src[src >= 0]
+        F = _fresnel_map(h, w, float(K[0, 0]), float(K[1, 1]), float(K[0, 2]), float(K[1, 2]))
+        if len(ok):
+            b0, b1 = max(int(ok.min()) - 4, 0), min(int(ok.max()) + 5, h)
+            band = kernels.reflection_source(rgb, sem, b0, b1, sky_label, A, color.DECODE_LUT)
+            refl = cv2.blur(band, (3, 9), dst=band)   # the water film's roughness: a glossy, mostly vertical lobe
+            refl_row0 = b0
+    else:
+        use_wet = False
+    return {"args_a": (rgb, depth, kfac, ttab, sky_t, tm, t_map is not None),
+            "args_b": (A, E, sem, use_wet, np.float32(wet), F, refl, int(refl_row0), mirror_src)}
+
+
+def fused_finish(prep: dict, layers) -> np.ndarray:
+    from generator.weather import color, kernels
+
+    full, half = layers if layers is not None else (_DUMMY2, _DUMMY2)
+    return kernels.rain_composite(*prep["args_a"], full, half, SPLAT_PAD, layers is not None, *prep["args_b"],
+                                  color.DECODE_LUT, color.ENC_BIT_TAB, color.ENC_BIT_THR, color.ENC_BIT_LO,
+                                  color.ENC_BIT_N)
+
+
+@lru_cache(maxsize=8)
+def _transmittance_table(beta_per_m: float, kfac_max: float) -> np.ndarray:
+    from generator.weather.kernels import transmittance_table
+
+    t = transmittance_table(beta_per_m, 257.0 * kfac_max)   # depth_2 holds at most 256 m
+    t.setflags(write=False)
+    return t

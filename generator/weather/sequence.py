@@ -23,6 +23,19 @@ def roundtrip_poses(poses: np.ndarray) -> np.ndarray:
     return out
 
 
+_WORKER = None
+
+
+def _worker():
+    """One background thread for the drops (compiled code that releases the GIL)."""
+    global _WORKER
+    if _WORKER is None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _WORKER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="vogen-rain")
+    return _WORKER
+
+
 class SequenceWeather:
     """Weather for one sequence. Per-frame results depend only on (seed, effect, frame index), the
     frame's inputs and the sequence constants given here, never on the order frames are processed."""
@@ -87,6 +100,7 @@ class SequenceWeather:
                 "exposure_s": f(self.exposure_s),
                 "compositing": "linear light (sRGB IEC 61966-2-1); order: night scene, wet road, extinction "
                                "(fog + rain), motion blur, rain streaks, sensor",
+                "rain_drop_radiance": "from the dry extinguished frame" if self.rain_rate > 0 else None,
                 "depth_used": "decoded depth_2 (1/256 m steps; 0 = sky or beyond 256 m = infinitely far)",
                 "right_camera": "depth and labels forward-warped from the left view (holes: farther neighbour)",
                 "clean_images": "image_2_clean, image_3_clean" if s.active else None}
@@ -147,20 +161,43 @@ class SequenceWeather:
             T_lr[0, 3] = self.camera["baseline_m"]
             cams.append((T @ T_lr, v, w))
             views.append((frame["rgb_right"], dr, sr))
-        coverage = [None] * len(views)
-        if self.field is not None:
-            t = k / self.fps
-            coverage = rain.streak_coverage(self.field, t, self.exposure_s, cams, self.K, depth.shape,
-                                            [d for _, d, _ in views], self._ws)
-        results = []
-        for ci, ((rgb, d, sem), cov) in enumerate(zip(views, coverage)):
-            results.append(self._one(k, ci, rgb, d, sem, T, v, w, cov))
+        t = k / self.fps
+        depths = [d for _, d, _ in views]
+        if self._fused():
+            # the drops are splatted on a worker thread (compiled code, without the GIL) while this
+            # thread prepares the rest of each view; the composite itself then runs on every core
+            job = _worker().submit(rain.streak_layers, self.field, t, self.exposure_s, cams, self.K, depth.shape,
+                                   depths)
+            preps = [self._fused_prepare(T, rgb, d, sem) for rgb, d, sem in views]
+            results = [rain.fused_finish(p, lay) for p, lay in zip(preps, job.result())]
+        else:
+            coverage = [None] * len(views)
+            if self.field is not None:
+                coverage = rain.streak_coverage(self.field, t, self.exposure_s, cams, self.K, depth.shape, depths,
+                                                self._ws)
+            results = [self._one(k, ci, rgb, d, sem, T, v, w, cov)
+                       for ci, ((rgb, d, sem), cov) in enumerate(zip(views, coverage))]
         out["rgb_clean"] = frame["rgb"]
         out["rgb"] = results[0]
         if len(results) > 1:
             out["rgb_right_clean"] = frame["rgb_right"]
             out["rgb_right"] = results[1]
         return out
+
+    def _fused(self) -> bool:
+        """Rain without night or motion blur: the one-pass compiled path (rain.composite_fused)."""
+        return self.rain_rate > 0 and self.night_k == 1 and not self.spec.effects.get("motion-blur", 0) > 0
+
+    def _fused_prepare(self, T, rgb, depth, semantic):
+        s, K = self.spec, self.K
+        t = None
+        if self.beta_fog > 0 and s.fog_height_falloff > 0:
+            up_cam = T[:3, :3].T @ self.up0
+            tau = fog.optical_depth(depth, K, self.beta_fog, s.fog_height_falloff,
+                                    self.camera.get("height_m", 1.65), up_cam)
+            t = fog.transmittance(tau + fog.optical_depth(depth, K, self.beta_rain))
+        return rain.fused_prepare(rgb, depth, semantic, K, self.airlight, self.beta_fog + self.beta_rain, t_map=t,
+                                  wet=rain.wetness(self.rain_rate), sky_label=SKY_LABEL)
 
     def _one(self, k, cam_index, rgb, depth, semantic, T, v, w, coverage):
         e, s, K = self.spec.effects, self.spec, self.K

@@ -7,6 +7,10 @@ global spectral branch on a share `ratio` of the channels: real FFT over H and W
 stacked real/imaginary parts, inverse FFT, so every block sees the whole image) -> transposed convs
 -> 7x7 conv -> sigmoid.  The prediction replaces only the masked pixels.
 
+Option `skips: true` adds each encoder scale's features to the decoder's output at the same scale
+(U-Net style, additive, so the parameters are those of the plain net): the small CPU-sized network
+then spends its capacity on the hole instead of re-synthesising the context's fine detail.
+
 Default: plain LaMa (zero-filled hole, sigmoid output).  Option `prefill: telea, residual: true`:
 the hole is first pre-filled with Telea's fast marching and the network predicts a residual over
 that coarse fill (in our short CPU trainings it stayed at Telea's level; kept for experiments).
@@ -87,8 +91,9 @@ def build_model(config: dict):
             return xl + yl, xg + yg
 
     class FFCInpaintNet(nn.Module):
-        def __init__(self, ngf, n_down, n_blocks, ratio, prefill="none", residual=False, **_):
+        def __init__(self, ngf, n_down, n_blocks, ratio, prefill="none", residual=False, skips=False, **_):
             super().__init__()
+            self.skips = bool(skips)
             if prefill not in ("none", "telea"):
                 raise ValueError(f"prefill {prefill!r}")
             self.prefill, self.residual = prefill, bool(residual)
@@ -134,11 +139,22 @@ def build_model(config: dict):
             if ph or pw:
                 mode = "reflect" if (h > ph and w > pw) else "replicate"
                 x = torch.nn.functional.pad(x, (0, pw, 0, ph), mode=mode)
-            y = self.down(x)
+            feats = []                         # encoder outputs per scale, for the additive skips
+            y = x
+            for k, layer in enumerate(self.down):
+                y = layer(y)
+                if self.skips and isinstance(layer, nn.ReLU):
+                    feats.append(y)
             yl, yg = y[:, : y.shape[1] - self.cg], y[:, y.shape[1] - self.cg:]
             for blk in self.blocks:
                 yl, yg = blk(yl, yg)
-            y = self.up(torch.cat([yl, yg], dim=1))[..., :h, :w]
+            y = torch.cat([yl, yg], dim=1)
+            feats = feats[:-1]                 # the last one is the bottleneck itself
+            for layer in self.up:
+                y = layer(y)
+                if self.skips and isinstance(layer, nn.ReLU) and feats:
+                    y = y + feats.pop()        # same width and scale: the encoder's view of the context
+            y = y[..., :h, :w]
             out = (base + y).clamp(0, 1) if self.residual else torch.sigmoid(y)
             return mask * out + (1 - mask) * img
 

@@ -100,13 +100,15 @@ def _split_seqs(values) -> list[str]:
 @click.option("--dilate", type=int, default=2, show_default=True, help="Dilation of mask_2 actor masks (px).")
 @click.option("--ngf", type=int, default=None, help="FFC: base width (default 12).")
 @click.option("--blocks", type=int, default=None, help="FFC: residual blocks (default 4).")
+@click.option("--skips/--no-skips", default=None,
+              help="FFC: additive encoder-to-decoder skips (default: on).")
 @click.option("--threads", type=int, default=1, show_default=True, help="torch CPU threads.")
 @click.option("--init", "init", type=click.Path(), default=None,
               help="Fine-tune: start from this checkpoint's weights (same configuration), fresh optimiser.")
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its last.pt.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def train_inpaint_command(data, sequences, out, model, steps, batch, crop, lr, seed, ckpt_every, dilate, ngf,
-                          blocks, threads, init, resume, quiet):
+                          blocks, skips, threads, init, resume, quiet):
     """Train the FFC inpainter (or the segmentation net) on vogen renders, seeded and resumable."""
     from vo.inpaint.base import InpaintError
     from vo.inpaint.train import TrainArgs, train
@@ -119,8 +121,10 @@ def train_inpaint_command(data, sequences, out, model, steps, batch, crop, lr, s
         config["ngf"] = ngf
     if blocks is not None:
         config["n_blocks"] = blocks
+    if skips is not None:
+        config["skips"] = skips
     if config and model != "ffc":
-        raise InpaintError("--ngf/--blocks apply to --model ffc only")
+        raise InpaintError("--ngf/--blocks/--skips apply to --model ffc only")
     if ckpt_every < 1:
         raise InpaintError("--ckpt-every must be >= 1")
     a = TrainArgs(model=model, steps=steps, batch=batch, crop_h=int(m.group(1)), crop_w=int(m.group(2)), lr=lr,
