@@ -80,11 +80,16 @@ def main():
             from generator.pipeline import RenderOptions, render_sequence
 
             src = Path(tmp)
-            print(f"rendering {args.frames + 12} clean frames at 1241x376 ...", file=sys.stderr)
-            render_sequence(RenderOptions(frames=args.frames + 12, out_dir=tmp, progress=False, preview=False,
+            # the last frames are timed: by frame 60 the car cruises (6-9 m/s), so the streaks carry
+            # its motion as they would in a real drive (a car starting from rest gives short, cheap ones)
+            print(f"rendering {args.frames + 60} clean frames at 1241x376 ...", file=sys.stderr)
+            render_sequence(RenderOptions(frames=args.frames + 60, out_dir=tmp, progress=False, preview=False,
                                           stereo=False, seed=1))
         meta, poses, frames = load(src, args.frames)
         h, w = frames[0][1]["rgb"].shape[:2]
+        ks = [k for k, _ in frames]
+        speeds = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1) * float(meta["fps"])
+        speed = float(np.mean(speeds[max(min(ks) - 1, 0):max(ks)])) if len(speeds) else 0.0
         rows = []
         for text in ("fog", "rain"):
             wx = weather_runner(meta, poses, text, args.density)
@@ -102,8 +107,10 @@ def main():
                             ("albumentations %s RandomRain (heavy)" % A.__version__, rain_t)):
                 sec = time_it(lambda kf, t=t: t(image=kf[1]["rgb"])["image"], frames, args.reps)
                 rows.append((name, sec))
-        print(f"\ncompositing at {w}x{h}, {len(frames)} frames, fastest of {args.reps} calls per frame, "
-              f"left camera, PNG encoding excluded")
+        import os
+
+        print(f"\ncompositing at {w}x{h}, {len(frames)} frames (car at {speed:.1f} m/s), fastest of {args.reps} "
+              f"calls per frame, left camera, PNG encoding excluded, {os.cpu_count()} cores")
         print(f"{'method':<66} {'ms/frame':>9} {'frames/s':>9}")
         for name, sec in rows:
             print(f"{name:<66} {sec * 1e3:9.2f} {1 / sec:9.1f}")

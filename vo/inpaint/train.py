@@ -2,7 +2,9 @@
 
 Pairs: input = image_2, target = background_2 (identical where no actor is in view), hole = the
 actor mask (mask_2, dilated) united with random masks: LaMa-style strokes and boxes, and synthetic
-actor silhouettes; on clean renders the random holes alone give exact pairs.  Random crops with
+actor silhouettes; on clean renders the random holes alone give exact pairs. `actor_share` of the
+samples (when the frame has actors) are instead a crop around a real actor with its mask alone:
+the holes vogen inpaint meets on traffic.  Random crops with
 horizontal flips.  Loss: L1 inside the hole plus 0.1 x L1 of the image gradients inside the hole.
 
 RUN_DIR receives log.csv (step, loss, validation score, lr, seconds), last.pt (every --ckpt-every
@@ -39,6 +41,7 @@ class TrainArgs:
     threads: int = 1
     config: dict = field(default_factory=dict)
     init: str | None = None               # start from these weights (same configuration), fresh optimiser
+    actor_share: float = 0.0              # share of samples that are a real actor's mask alone, crop around it
 
 
 def _load_sequences(data, sequences, model: str):
@@ -85,9 +88,9 @@ def _split(frames, share):
     return train, (val or train[-1:])
 
 
-def _crop_origin(rng, shape, ch, cw, focus=None):
+def _crop_origin(rng, shape, ch, cw, focus=None, always=False):
     h, w = shape
-    if focus is not None and focus.any() and rng.uniform() < 0.5:
+    if focus is not None and focus.any() and (always or rng.uniform() < 0.5):
         ys, xs = np.nonzero(focus)
         k = rng.integers(0, len(ys))
         y = int(np.clip(ys[k] - ch // 2 + rng.integers(-ch // 4, ch // 4 + 1), 0, h - ch))
@@ -120,10 +123,11 @@ def sample_ffc(rng, frames, a: TrainArgs):
         img, bg, actor = r["image"], r["background"], r["actor"]
         if img.shape[0] < ch or img.shape[1] < cw:
             raise InpaintError(f"frames of {img.shape[1]}x{img.shape[0]} are smaller than the crop {cw}x{ch}")
-        y, x = _crop_origin(rng, img.shape[:2], ch, cw, actor)
+        only_actor = a.actor_share > 0 and actor.any() and rng.uniform() < a.actor_share
+        y, x = _crop_origin(rng, img.shape[:2], ch, cw, actor, always=only_actor)
         sl = (slice(y, y + ch), slice(x, x + cw))
         hole = dilate(actor[sl], a.dilate) if actor[sl].any() else np.zeros((ch, cw), bool)
-        kind = rng.uniform()
+        kind = 1.0 if only_actor else rng.uniform()
         if kind < 0.45:
             hole = hole | training_mask(ch, cw, rng)
         elif kind < 0.9:
@@ -254,7 +258,7 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
         ck = torch.load(last_p, map_location="cpu", weights_only=False)
         if ck.get("kind") != kind:
             raise InpaintError(f"--resume: {last_p} is a {ck.get('kind')!r} checkpoint, not {kind!r}")
-        old = _comparable(ck["train_args"])
+        old = _comparable({**asdict(TrainArgs()), **ck["train_args"]})   # fields added later: defaults
         new = _comparable(asdict(args))
         if old != new or ck.get("sequences") != list(sequences):
             diff = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))

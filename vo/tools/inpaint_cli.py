@@ -100,6 +100,8 @@ def _split_seqs(values) -> list[str]:
 @click.option("--dilate", type=int, default=2, show_default=True, help="Dilation of mask_2 actor masks (px).")
 @click.option("--ngf", type=int, default=None, help="FFC: base width (default 12).")
 @click.option("--blocks", type=int, default=None, help="FFC: residual blocks (default 4).")
+@click.option("--actor-share", type=float, default=0.0, show_default=True,
+              help="FFC: share of samples that are a real actor's mask alone (traffic renders).")
 @click.option("--skips/--no-skips", default=None,
               help="FFC: additive encoder-to-decoder skips (default: on).")
 @click.option("--threads", type=int, default=1, show_default=True, help="torch CPU threads.")
@@ -108,7 +110,7 @@ def _split_seqs(values) -> list[str]:
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its last.pt.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def train_inpaint_command(data, sequences, out, model, steps, batch, crop, lr, seed, ckpt_every, dilate, ngf,
-                          blocks, skips, threads, init, resume, quiet):
+                          blocks, actor_share, skips, threads, init, resume, quiet):
     """Train the FFC inpainter (or the segmentation net) on vogen renders, seeded and resumable."""
     from vo.inpaint.base import InpaintError
     from vo.inpaint.train import TrainArgs, train
@@ -127,8 +129,11 @@ def train_inpaint_command(data, sequences, out, model, steps, batch, crop, lr, s
         raise InpaintError("--ngf/--blocks/--skips apply to --model ffc only")
     if ckpt_every < 1:
         raise InpaintError("--ckpt-every must be >= 1")
+    if not 0.0 <= actor_share <= 1.0:
+        raise InpaintError("--actor-share must be within 0..1")
     a = TrainArgs(model=model, steps=steps, batch=batch, crop_h=int(m.group(1)), crop_w=int(m.group(2)), lr=lr,
-                  seed=seed, ckpt_every=ckpt_every, dilate=dilate, threads=threads, config=config, init=init)
+                  seed=seed, ckpt_every=ckpt_every, dilate=dilate, threads=threads, config=config, init=init,
+                  actor_share=actor_share)
     r = train(data, _split_seqs(sequences), out, a, resume=resume, progress=not quiet)
     score = "PSNR in holes (dB)" if model == "ffc" else "IoU"
     click.echo(f"trained {model} to step {r['step']}: last loss {r['final_loss']:.4f}, validation {score} "
