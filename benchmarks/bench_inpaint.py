@@ -26,6 +26,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+FFC_OPTIONS: dict = {}          # set from --ffc-flip
 
 
 def render(cache: Path, seed: int, frames: int, w: int, h: int, traffic: int | None) -> Path:
@@ -72,7 +73,7 @@ def make_case(d, seed, mode, n_actors, dilate_px):
 def run_method(name, case, info, ckpt):
     from vo.inpaint import Frame, get_inpainter
 
-    inp = get_inpainter(name, ckpt=ckpt) if "ffc" in name else get_inpainter(name)
+    inp = get_inpainter(name, ckpt=ckpt, **FFC_OPTIONS) if "ffc" in name else get_inpainter(name)
     inp.reset()
     outs, unk = [], []
     for i in range(len(case["input"])):
@@ -91,7 +92,7 @@ def fps(name, case, info, ckpt, n=4):
     K = info.K.copy()
     K[0] *= 1241 / case["input"].shape[2]
     K[1] *= 376 / case["input"].shape[1]
-    inp = get_inpainter(name, ckpt=ckpt) if "ffc" in name else get_inpainter(name)
+    inp = get_inpainter(name, ckpt=ckpt, **FFC_OPTIONS) if "ffc" in name else get_inpainter(name)
     inp.reset()
     times = []
     for i in range(min(n + 2, len(case["input"]))):
@@ -179,6 +180,7 @@ def main(argv=None):
     ap.add_argument("--seg-ckpt", default=None, help="also score the segmentation net (IoU of the dynamic classes)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--no-fps", action="store_true")
+    ap.add_argument("--ffc-flip", action="store_true", help="ffc rows: average with the mirrored frame's prediction")
     ap.add_argument("--methods", default=None, help="only these methods, comma-separated (default: all)")
     a = ap.parse_args(argv)
     import cv2
@@ -186,6 +188,7 @@ def main(argv=None):
 
     torch.set_num_threads(1)
     cv2.setNumThreads(1)
+    FFC_OPTIONS["flip_average"] = a.ffc_flip
     w, h = (int(v) for v in a.size.split("x"))
     if a.traffic is None:
         a.traffic = 0 if a.masks == "synthetic" else 90

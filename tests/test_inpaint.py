@@ -52,17 +52,20 @@ def tiny_model(seed=0, **extra):
 
 
 def _inpainter(name, **kw):
-    if name in ("ffc", "reproject+ffc"):          # the default, Telea-prefilled residual variant
+    if name in ("ffc", "reproject+ffc"):          # the Telea-prefilled residual variant
         m = tiny_model(prefill="telea", residual=True)
         import torch
 
         with torch.no_grad():                     # make the correction non-zero
             m.up[-1].weight.normal_(0, 0.05)
         return get_inpainter(name, model=m)
+    if name == "ffc-skips-flip":                  # the default architecture, flip-averaged
+        return get_inpainter("ffc", model=tiny_model(skips=True), flip_average=True)
     return get_inpainter(name, **kw)
 
 
-@pytest.mark.parametrize("name", ["telea", "ns", "reproject", "reproject+telea", "ffc", "reproject+ffc"])
+@pytest.mark.parametrize("name", ["telea", "ns", "reproject", "reproject+telea", "ffc", "reproject+ffc",
+                                  "ffc-skips-flip"])
 def test_only_masked_pixels_change(name, town):
     imgs, deps, info = town["images"], town["depths"], town["info"]
     n, h, w, _ = imgs.shape
@@ -179,16 +182,42 @@ def test_ffc_shapes_and_blend():
 
     from vo.inpaint.ffc import build_model, count_params
 
-    model = build_model(TINY).eval()
-    assert count_params(model) < 100_000
+    plain, skips = build_model(TINY).eval(), build_model({**TINY, "skips": True}).eval()
+    assert count_params(plain) < 100_000 and count_params(skips) == count_params(plain)  # additive skips
+    skips.load_state_dict(plain.state_dict())
     for h, w in ((32, 48), (37, 53), (94, 310)):
         x = torch.rand(2, 3, h, w)
         m = (torch.rand(2, 1, h, w) > 0.7).float()
-        with torch.no_grad():
-            y = model(x, m)
-        assert y.shape == (2, 3, h, w)
-        assert torch.equal(y * (1 - m), x * (1 - m))
-        assert float(y.min()) >= 0 and float(y.max()) <= 1
+        outs = []
+        for model in (plain, skips):
+            with torch.no_grad():
+                y = model(x, m)
+            assert y.shape == (2, 3, h, w)
+            assert torch.equal(y * (1 - m), x * (1 - m))
+            assert float(y.min()) >= 0 and float(y.max()) <= 1
+            outs.append(y)
+        assert not torch.equal(outs[0], outs[1])          # the skips do change the prediction
+
+
+def test_actor_share_samples_real_actor_masks_alone():
+    from vo.inpaint.masks import dilate
+    from vo.inpaint.train import TrainArgs, sample_ffc
+
+    h, w = 60, 90
+    actor = np.zeros((h, w), bool)
+    actor[30:42, 40:60] = True
+    img = np.full((h, w, 3), 100, np.uint8)
+    frames = [{"image": img, "background": img, "actor": actor}]
+    a = TrainArgs(batch=16, crop_h=32, crop_w=48, actor_share=1.0)
+    _, _, holes = sample_ffc(np.random.default_rng(0), frames, a)
+    full = dilate(actor, a.dilate)
+    for hole in holes:                     # every crop is around the actor, its hole the dilated mask only
+        assert hole.any() and hole.sum() <= full.sum()
+        ys, xs = np.nonzero(hole)          # (cut by the crop): a filled, rounded box, no random strokes
+        assert hole.sum() > 0.9 * (np.ptp(ys) + 1) * (np.ptp(xs) + 1)
+    b = TrainArgs(batch=16, crop_h=32, crop_w=48, actor_share=0.0)
+    _, _, mixed = sample_ffc(np.random.default_rng(0), frames, b)
+    assert max(int(m.sum()) for m in mixed) > full.sum()   # the usual recipe adds random holes
 
 
 def test_ffc_overfits_one_pair():

@@ -23,8 +23,8 @@ from vo.inpaint.base import Frame, InpaintError, Inpainter
 
 CKPT_KIND = "vogen-ffc-inpainter"
 CKPT_VERSION = 1
-DEFAULT_CONFIG = {"ngf": 12, "n_down": 3, "n_blocks": 4, "ratio": 0.75, "channel_order": "bgr",
-                  "prefill": "none", "residual": False}
+DEFAULT_CONFIG = {"ngf": 16, "n_down": 3, "n_blocks": 4, "ratio": 0.75, "channel_order": "bgr",
+                  "prefill": "none", "residual": False, "skips": True}
 
 
 def _torch():
@@ -197,20 +197,27 @@ def load_checkpoint(path, kind: str = CKPT_KIND):
     return model, ck
 
 
-def run_model(model, image_u8: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """One frame through the network -> (H, W, 3) uint8 prediction (blended)."""
+def run_model(model, image_u8: np.ndarray, mask: np.ndarray, flip_average: bool = False) -> np.ndarray:
+    """One frame through the network -> (H, W, 3) uint8 prediction (blended). `flip_average`: the mean
+    of the prediction and that of the mirrored frame (mirrored back): twice the cost, less variance."""
     torch = _torch()
     with torch.no_grad():
         x = torch.from_numpy(np.ascontiguousarray(image_u8)).permute(2, 0, 1)[None].float() / 255.0
         m = torch.from_numpy(mask.astype(np.float32))[None, None]
-        y = model(x, m)[0].permute(1, 2, 0).numpy()
+        if flip_average:
+            y = model(torch.cat([x, x.flip(-1)]), torch.cat([m, m.flip(-1)]))
+            y = 0.5 * (y[0] + y[1].flip(-1))
+        else:
+            y = model(x, m)[0]
+        y = y.permute(1, 2, 0).numpy()
     return np.clip(np.rint(y * 255.0), 0, 255).astype(np.uint8)
 
 
 class FFCInpainter(Inpainter):
     name = "ffc"
 
-    def __init__(self, ckpt=None, model=None, threads: int | None = None, **_):
+    def __init__(self, ckpt=None, model=None, threads: int | None = None, flip_average: bool = False, **_):
+        self.flip_average = bool(flip_average)
         if model is None:
             if ckpt is None:
                 raise InpaintError("method 'ffc' needs a checkpoint (--ckpt RUN_DIR/best.pt from vogen train-inpaint)")
@@ -220,16 +227,17 @@ class FFCInpainter(Inpainter):
             _torch().set_num_threads(int(threads))
 
     def _fill(self, holed, mask, frame: Frame):
-        return run_model(self.model, holed, mask), np.zeros_like(mask)
+        return run_model(self.model, holed, mask, self.flip_average), np.zeros_like(mask)
 
 
 class ReprojectFFCInpainter(Inpainter):
     name = "reproject+ffc"
     needs_geometry = True
 
-    def __new__(cls, ckpt=None, model=None, threads=None, **kwargs):
+    def __new__(cls, ckpt=None, model=None, threads=None, flip_average=False, **kwargs):
         from vo.inpaint.reproject import ReprojectThen
 
-        inst = ReprojectThen(FFCInpainter(ckpt=ckpt, model=model, threads=threads), **kwargs)
+        inst = ReprojectThen(FFCInpainter(ckpt=ckpt, model=model, threads=threads, flip_average=flip_average),
+                             **kwargs)
         inst.name = "reproject+ffc"
         return inst

@@ -98,7 +98,7 @@ def _split_seqs(values) -> list[str]:
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--ckpt-every", type=int, default=200, show_default=True, help="Validate and checkpoint every N steps.")
 @click.option("--dilate", type=int, default=2, show_default=True, help="Dilation of mask_2 actor masks (px).")
-@click.option("--ngf", type=int, default=None, help="FFC: base width (default 12).")
+@click.option("--ngf", type=int, default=None, help="FFC: base width (default 16).")
 @click.option("--blocks", type=int, default=None, help="FFC: residual blocks (default 4).")
 @click.option("--actor-share", type=float, default=0.0, show_default=True,
               help="FFC: share of samples that are a real actor's mask alone (traffic renders).")
