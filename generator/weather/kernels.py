@@ -26,8 +26,8 @@ def transmittance_table(beta_per_m: float, r_max_m: float) -> np.ndarray:
 
 
 @njit(parallel=True, cache=True, nogil=True, boundscheck=False)
-def rain_composite(rgb, depth, kfac, ttab, sky_t, tmap, use_tmap, full, half, pad, use_cov, A, E, semantic, use_wet, wet,
-                   F, refl, refl_row0, mirror_src, dec, enc_tab, enc_thr, enc_lo, enc_n):
+def rain_composite(rgb, depth, kfac, ttab, sky_t, tmap, use_tmap, full, half, pad, use_cov, A, E, semantic,
+                   use_wet, wet, F, refl, refl_row0, mirror_src, dec, enc_tab, enc_thr, enc_lo, enc_n):
     """One weathered frame, uint8 (H, W, 3), from the clean uint8 frame.
 
     Per pixel, in linear light: J = dec[rgb]; on road/sidewalk (semantic 0/1) with use_wet,
@@ -201,7 +201,8 @@ def splat_streaks(X, V, D, R, cam, vc, wc, fx, fy, cx, cy, exposure_s, coc_px_m,
     1.3 sigma of the drop's class), at most 400 per drop; a sample behind the scene
     (depth nearer, 0 = sky never occludes) is dropped. Each sample's area goes to its four
     bilinear neighbours convolved with its width class's Gaussian (`taps`: one row per class, at
-    the class's resolution, nonzero within `radii[k]` of the centre), which equals splatting then blurring each class layer, without
+    the class's resolution, nonzero within `radii[k]` of the centre), which equals splatting then
+    blurring each class layer, without
     the whole-frame blurs. Classes < n_full go to `full`, the wider ones to `half` (half
     resolution; the caller upsamples it). Both are padded by `pad` >= the taps' radius + 1."""
     h, w = depth.shape
