@@ -188,9 +188,12 @@ def seg_loss(logits, target):
     return bce + dice
 
 
+VAL_CROPS = 64     # a few crops make best.pt a coin toss: 8 crops moved the score by +-0.3 dB step to step
+
+
 def _val_set(frames, a: TrainArgs, seed):
     rng = np.random.default_rng(seed + 7919)
-    b = TrainArgs(**{**asdict(a), "batch": max(8, a.batch)})
+    b = TrainArgs(**{**asdict(a), "batch": max(VAL_CROPS, a.batch)})
     return sample_ffc(rng, frames, b) if a.model == "ffc" else sample_seg(rng, frames, b)
 
 
