@@ -295,14 +295,14 @@ def splat_streaks(X, V, D, R, cam, vc, wc, fx, fy, cx, cy, exposure_s, coc_px_m,
 
 # -- the drop field ------------------------------------------------------------------------------
 
-_M1 = np.uint64(0xBF58476D1CE4E5B9)
-_M2 = np.uint64(0x94D049BB133111EB)
-_GOLD = np.uint64(0x9E3779B97F4A7C15)
-_SALT = np.uint64(0x632BE59BD9B4E019)
+from generator.weather.geometry import _GOLD, _M1, _M2  # noqa: E402  (one definition of the hash)
+
+_SALT = np.uint64(0x632BE59BD9B4E019)   # geometry.uniform01's salt multiplier
 
 
 @njit(cache=True, nogil=True)
 def _mix64(x):
+    """geometry.mix64 for one value (splitmix64 finaliser)."""
     x ^= x >> np.uint64(30)
     x *= _M1
     x ^= x >> np.uint64(27)
@@ -318,78 +318,65 @@ def _u01(h, salt):
 
 
 @njit(cache=True, nogil=True)
+def _cell_hash(k, g0, g1, g2, hk, ci, cell, V, t, planes_N, planes_d, cull):
+    """(inside, hash) of class k's cell (g0, g1, g2): inside when its centre lies within cull[k] of
+    any camera's frustum; the hash is geometry.hash_keys(key, class, g0, g1, g2)."""
+    c0 = (g0 + 0.5) * cell[k] + V[k, 0] * t
+    c1 = (g1 + 0.5) * cell[k] + V[k, 1] * t
+    c2 = (g2 + 0.5) * cell[k] + V[k, 2] * t
+    inside = False
+    for p in range(planes_N.shape[0]):
+        ok = True
+        for q in range(6):
+            if (planes_N[p, k, q, 0] * c0 + planes_N[p, k, q, 1] * c1 + planes_N[p, k, q, 2] * c2
+                    + planes_d[p, k, q]) < -cull[k]:
+                ok = False
+                break
+        if ok:
+            inside = True
+            break
+    if not inside:
+        return False, np.uint64(0)
+    h = _mix64(hk ^ (np.uint64(ci[k]) + _GOLD))
+    h = _mix64(h ^ (np.uint64(g0) + _GOLD))
+    h = _mix64(h ^ (np.uint64(g1) + _GOLD))
+    h = _mix64(h ^ (np.uint64(g2) + _GOLD))
+    return True, h
+
+
+@njit(cache=True, nogil=True)
 def field_drops(key, ci, a, b, lam, cell, V, t, i0, cnt, planes_N, planes_d, cull, poisson_cdf):
     """The drops of every class's cells whose centre lies within `cull` of a camera's frustum
     (the same hashing as geometry.hash_keys / uniform01: cells ordered by class, then x, y, z).
-    Returns world positions at t (N, 3), diameters (mm), class index per drop."""
-    n_cls = ci.shape[0]
-    n_cam = planes_N.shape[0]
+    Returns world positions at t (N, 3), diameters (mm), class index per drop. Two passes over the
+    cells (count, then fill) so the output is allocated once."""
     hk = _mix64(key)
-    # pass 1: count
-    total = 0
-    for k in range(n_cls):
-        for g0 in range(i0[k, 0], i0[k, 0] + cnt[k, 0]):
-            for g1 in range(i0[k, 1], i0[k, 1] + cnt[k, 1]):
-                for g2 in range(i0[k, 2], i0[k, 2] + cnt[k, 2]):
-                    c0 = (g0 + 0.5) * cell[k] + V[k, 0] * t
-                    c1 = (g1 + 0.5) * cell[k] + V[k, 1] * t
-                    c2 = (g2 + 0.5) * cell[k] + V[k, 2] * t
-                    inside = False
-                    for p in range(n_cam):
-                        ok = True
-                        for q in range(6):
-                            if (planes_N[p, k, q, 0] * c0 + planes_N[p, k, q, 1] * c1 + planes_N[p, k, q, 2] * c2
-                                    + planes_d[p, k, q]) < -cull[k]:
-                                ok = False
-                                break
-                        if ok:
-                            inside = True
-                            break
-                    if not inside:
-                        continue
-                    h = _mix64(hk ^ (np.uint64(ci[k]) + _GOLD))
-                    h = _mix64(h ^ (np.uint64(g0) + _GOLD))
-                    h = _mix64(h ^ (np.uint64(g1) + _GOLD))
-                    h = _mix64(h ^ (np.uint64(g2) + _GOLD))
-                    total += np.searchsorted(poisson_cdf, _u01(h, 1), side="right")
-    X = np.empty((total, 3))
-    D = np.empty(total)
-    K = np.empty(total, np.int64)
-    # pass 2: fill (the same cells again)
-    n = 0
     h0 = _mix64(np.uint64(0))
-    for k in range(n_cls):
-        for g0 in range(i0[k, 0], i0[k, 0] + cnt[k, 0]):
-            for g1 in range(i0[k, 1], i0[k, 1] + cnt[k, 1]):
-                for g2 in range(i0[k, 2], i0[k, 2] + cnt[k, 2]):
-                    c0 = (g0 + 0.5) * cell[k] + V[k, 0] * t
-                    c1 = (g1 + 0.5) * cell[k] + V[k, 1] * t
-                    c2 = (g2 + 0.5) * cell[k] + V[k, 2] * t
-                    inside = False
-                    for p in range(n_cam):
-                        ok = True
-                        for q in range(6):
-                            if (planes_N[p, k, q, 0] * c0 + planes_N[p, k, q, 1] * c1 + planes_N[p, k, q, 2] * c2
-                                    + planes_d[p, k, q]) < -cull[k]:
-                                ok = False
-                                break
-                        if ok:
-                            inside = True
-                            break
-                    if not inside:
-                        continue
-                    h = _mix64(hk ^ (np.uint64(ci[k]) + _GOLD))
-                    h = _mix64(h ^ (np.uint64(g0) + _GOLD))
-                    h = _mix64(h ^ (np.uint64(g1) + _GOLD))
-                    h = _mix64(h ^ (np.uint64(g2) + _GOLD))
-                    count = np.searchsorted(poisson_cdf, _u01(h, 1), side="right")
-                    hc = _mix64(h0 ^ (h + _GOLD))
-                    for j in range(count):
-                        hj = _mix64(hc ^ (np.uint64(j) + _GOLD))
-                        X[n, 0] = (g0 + _u01(hj, 2)) * cell[k] + V[k, 0] * t
-                        X[n, 1] = (g1 + _u01(hj, 3)) * cell[k] + V[k, 1] * t
-                        X[n, 2] = (g2 + _u01(hj, 4)) * cell[k] + V[k, 2] * t
-                        D[n] = a[k] - np.log1p(-_u01(hj, 5) * (1.0 - np.exp(-lam * (b[k] - a[k])))) / lam
-                        K[n] = k
-                        n += 1
+    total = 0
+    for fill in (False, True):
+        if fill:
+            X = np.empty((total, 3))
+            D = np.empty(total)
+            K = np.empty(total, np.int64)
+        n = 0
+        for k in range(ci.shape[0]):
+            for g0 in range(i0[k, 0], i0[k, 0] + cnt[k, 0]):
+                for g1 in range(i0[k, 1], i0[k, 1] + cnt[k, 1]):
+                    for g2 in range(i0[k, 2], i0[k, 2] + cnt[k, 2]):
+                        inside, h = _cell_hash(k, g0, g1, g2, hk, ci, cell, V, t, planes_N, planes_d, cull)
+                        if not inside:
+                            continue
+                        count = np.searchsorted(poisson_cdf, _u01(h, 1), side="right")
+                        if not fill:
+                            total += count
+                            continue
+                        hc = _mix64(h0 ^ (h + _GOLD))
+                        for j in range(count):
+                            hj = _mix64(hc ^ (np.uint64(j) + _GOLD))
+                            X[n, 0] = (g0 + _u01(hj, 2)) * cell[k] + V[k, 0] * t
+                            X[n, 1] = (g1 + _u01(hj, 3)) * cell[k] + V[k, 1] * t
+                            X[n, 2] = (g2 + _u01(hj, 4)) * cell[k] + V[k, 2] * t
+                            D[n] = a[k] - np.log1p(-_u01(hj, 5) * (1.0 - np.exp(-lam * (b[k] - a[k])))) / lam
+                            K[n] = k
+                            n += 1
     return X, D, K

@@ -204,7 +204,7 @@ def streak_coverage(field: DropField, t: float, exposure_s: float, cams: list, K
         else:
             cov.fill(0.0)
         if layers is not None:
-            _blur_layers(cov, *layers)
+            _add_layers(cov, *layers)
         np.clip(cov, 0.0, 1.0, out=cov)
         out.append(cov)
     return out
@@ -247,7 +247,7 @@ def _splat_streaks(X, V, D, T, vc, wc, K, exposure_s, coc_px_m, depth, h, w):
     return full, half
 
 
-def _blur_layers(cov, full, half):
+def _add_layers(cov, full, half):
     """cov += the full-resolution layer + the half-resolution one upsampled (each half pixel covers 4: x 0.25)."""
     import cv2
 
@@ -263,6 +263,12 @@ def drop_radiance(lin: np.ndarray, airlight) -> np.ndarray:
     import cv2
 
     mean = np.asarray(cv2.mean(lin[::4, ::4])[:3], np.float64)  # every 16th pixel is plenty
+    return drop_radiance_from_mean(mean, airlight)
+
+
+def drop_radiance_from_mean(mean, airlight) -> np.ndarray:
+    """E = 0.94 E_fov + 0.06 E_mean, E_fov = the mean of the airlight and the frame's mean radiance."""
+    mean = np.asarray(mean, np.float64)
     fov = 0.5 * np.asarray(airlight, np.float64) + 0.5 * mean
     return (0.94 * fov + 0.06 * mean).astype(np.float32)
 
@@ -397,9 +403,7 @@ def fused_prepare(rgb, depth, semantic, K, airlight, beta_per_m, t_map=None, wet
     sky_t = np.float32(0.0 if beta_per_m > 0 else 1.0)      # no extinction: the sky stays
     m0, m1, m2, r0, r1 = kernels.frame_stats(rgb, depth, kfac, ttab, sky_t, tm, t_map is not None, A, sem, use_wet,
                                              color.DECODE_LUT, 4)
-    mean = np.array([m0, m1, m2])
-    fov = 0.5 * A.astype(np.float64) + 0.5 * mean           # drop_radiance, from the dry extinguished frame
-    E = (0.94 * fov + 0.06 * mean).astype(np.float32)
+    E = drop_radiance_from_mean([m0, m1, m2], A)             # from the dry extinguished frame
     refl, refl_row0, mirror_src, F = _DUMMY3, 0, np.full(h, -1, np.int64), _DUMMY2
     if use_wet and r1 > r0:
         src = np.rint(2 * K[1, 2] - np.arange(r0, r1)).astype(np.int64)

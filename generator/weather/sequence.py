@@ -188,14 +188,21 @@ class SequenceWeather:
         """Rain without night or motion blur: the one-pass compiled path (rain.composite_fused)."""
         return self.rain_rate > 0 and self.night_k == 1 and not self.spec.effects.get("motion-blur", 0) > 0
 
-    def _fused_prepare(self, T, rgb, depth, semantic):
+    def _height_fog_transmittance(self, T, depth):
+        """t per pixel through height fog plus rain's homogeneous extinction; None without height fog."""
         s, K = self.spec, self.K
-        t = None
-        if self.beta_fog > 0 and s.fog_height_falloff > 0:
-            up_cam = T[:3, :3].T @ self.up0
-            tau = fog.optical_depth(depth, K, self.beta_fog, s.fog_height_falloff,
-                                    self.camera.get("height_m", 1.65), up_cam)
-            t = fog.transmittance(tau + fog.optical_depth(depth, K, self.beta_rain))
+        if not (self.beta_fog > 0 and s.fog_height_falloff > 0):
+            return None
+        up_cam = T[:3, :3].T @ self.up0
+        tau = fog.optical_depth(depth, K, self.beta_fog, s.fog_height_falloff, self.camera.get("height_m", 1.65),
+                                up_cam)
+        if self.beta_rain > 0:
+            tau = tau + fog.optical_depth(depth, K, self.beta_rain)
+        return fog.transmittance(tau)
+
+    def _fused_prepare(self, T, rgb, depth, semantic):
+        K = self.K
+        t = self._height_fog_transmittance(T, depth)
         return rain.fused_prepare(rgb, depth, semantic, K, self.airlight, self.beta_fog + self.beta_rain, t_map=t,
                                   wet=rain.wetness(self.rain_rate), sky_label=SKY_LABEL)
 
@@ -208,15 +215,8 @@ class SequenceWeather:
         A = self.airlight * self.night_k
         if self.rain_rate > 0:
             lin = rain.wet_road(lin, semantic, K, rain.wetness(self.rain_rate), A, inplace=True, ws=ws)
-        t = None
-        if self.beta_fog > 0 and s.fog_height_falloff > 0:
-            up_cam = T[:3, :3].T @ self.up0
-            tau = fog.optical_depth(depth, K, self.beta_fog, s.fog_height_falloff,
-                                    self.camera.get("height_m", 1.65), up_cam)
-            if self.beta_rain > 0:
-                tau = tau + fog.optical_depth(depth, K, self.beta_rain)
-            t = fog.transmittance(tau)
-        elif self.beta_fog > 0 or self.beta_rain > 0:  # homogeneous: the betas add
+        t = self._height_fog_transmittance(T, depth)
+        if t is None and (self.beta_fog > 0 or self.beta_rain > 0):  # homogeneous: the betas add
             t = fog.transmittance_homogeneous(depth, K, self.beta_fog + self.beta_rain, ws)
         blurred = e.get("motion-blur", 0) > 0
         if coverage is not None and not blurred:
