@@ -156,9 +156,9 @@ def main():
         t0 = time.perf_counter()
         r = train(o)
         print(f"trained {r['epochs_done']} epochs in {(time.perf_counter() - t0) / 60:.1f} min", flush=True)
-    import torch
+    from vo.deepvo.train import load_checkpoint
 
-    ck = torch.load(run / "best.pt", map_location="cpu", weights_only=False)
+    ck = load_checkpoint(run / "best.pt")          # weights only: a planted file runs no code
     import csv
 
     with open(run / "losses.csv") as f:

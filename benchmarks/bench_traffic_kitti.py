@@ -59,8 +59,15 @@ def main() -> None:
     ap.add_argument("--traffic", type=float, nargs="+", default=[0.0, 40.0])
     ap.add_argument("--preset", default="town")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--gt", default=str(ROOT.parent / "shared/data/kitti00/KITTI_00_gt.txt"))
+    # KITTI 00's ground truth is not part of the repository: the team's shared data folder beside the
+    # checkout when it is there, else a path given with --gt.
+    shared = ROOT.parent / "shared/data/kitti00/KITTI_00_gt.txt"
+    ap.add_argument("--gt", default=str(shared) if shared.is_file() else None,
+                    help="KITTI 00 ground-truth poses (default: ../shared/data/kitti00/KITTI_00_gt.txt)")
     args = ap.parse_args()
+    if args.gt is None or not Path(args.gt).is_file():
+        ap.exit(2, f"bench_traffic_kitti: error: KITTI 00 poses not found ({args.gt or shared}); "
+                   f"pass --gt PATH to KITTI's poses/00.txt\n")
     ks, kw = kitti_profile(Path(args.gt))
     rows = [("KITTI 00 (real)", stats(ks, kw), None)]
     for lvl in args.traffic:

@@ -155,8 +155,9 @@ def load_config(path: Path) -> dict:
 
 
 class Grid:
-    def __init__(self, cfg: dict, out: Path, echo=print):
+    def __init__(self, cfg: dict, out: Path, echo=print, progress: bool = True):
         self.cfg, self.out, self.echo = cfg, Path(out), echo
+        self.progress = progress     # the grid's bar on stderr (TQDM_DISABLE silences it too)
         self.cache = self.out / "cache"
         self.stage_seconds: dict[str, float] = {}
         self.vogen = f"{shlex.quote(sys.executable)} -m generator.cli"
@@ -248,7 +249,12 @@ class Grid:
                                             out=shlex.quote(str(tmp)), images=system.images)
             except (KeyError, IndexError, ValueError) as e:
                 raise GridError(f"system {system.name}: bad placeholder in its command ({e})") from None
+            tmp.unlink(missing_ok=True)   # what an earlier, interrupted run left must not count
             self._run(f"predict {system.name}", cmd, out)
+            if not tmp.is_file() or tmp.stat().st_size == 0:
+                # exit status 0 without its pose file: a failure of this cell, not a result
+                self.step_seconds.pop(str(out.relative_to(self.cache)), None)
+                raise GridError(f"predict {system.name} exited 0 but wrote no pose file ({cmd})")
             tmp.replace(out)
         self._use(f"predict {system.name}", out)
         return out
@@ -273,7 +279,10 @@ class Grid:
         rows = []
         clean_est: dict = {}     # (sequence, system) -> the estimate on the clean condition
         total = len(self.cfg["sequences"]) * len(conds) * len(ready)
-        bar = tqdm(total=total, desc="robustness grid", unit="run", file=sys.stderr)
+        from generator.progress import bars_enabled
+
+        bar = tqdm(total=total, desc="robustness grid", unit="run", file=sys.stderr,
+                   disable=not bars_enabled(self.progress))
         for seq in self.cfg["sequences"]:
             clean = self.render(seq, {})
             for cond in conds:
@@ -504,9 +513,9 @@ def _plots(rows: list[dict], out: Path) -> None:
             plt.close(fig)
 
 
-def run_grid(config: Path, out: Path, echo=print) -> "Grid":
+def run_grid(config: Path, out: Path, echo=print, progress: bool = True) -> "Grid":
     cfg = load_config(config)
-    grid = Grid(cfg, out, echo)
+    grid = Grid(cfg, out, echo, progress)
     t0 = time.perf_counter()
     rows = grid.run()
     grid.stage_seconds["total"] = time.perf_counter() - t0

@@ -70,7 +70,8 @@ def _run(cmd: list[str], echo, quiet=False) -> None:
         raise TrainRobustError(f"{cmd[3] if len(cmd) > 3 else cmd[0]} failed: {tail[0]}")
 
 
-def train_robust(config: Path, out: Path, echo=print) -> dict:
+def train_robust(config: Path, out: Path, echo=print, quiet: bool = False) -> dict:
+    """`quiet`: the training step runs with --quiet (no progress bar, no per-epoch lines)."""
     cfg = load_config(config)
     out = Path(out)
     data = out / "data"
@@ -115,6 +116,8 @@ def train_robust(config: Path, out: Path, echo=print) -> dict:
         cmd += ["--val", val_arg]
     if (out / "last.pt").is_file():
         cmd.append("--resume")
+    if quiet:
+        cmd.append("--quiet")
     _run(cmd, echo)
     seconds["train"] = time.perf_counter() - t0
     summary = {"config": str(config), "out": str(out), "train": train_arg, "val": val_arg,

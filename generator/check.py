@@ -27,7 +27,6 @@ def check_sequence(seq_dir: Path, deep: bool = True) -> list[str]:
     """Problems found in one sequence folder (empty list = valid)."""
     import cv2
 
-    from generator.writer import sha256_file
     from vo import kitti
 
     problems: list[str] = []
@@ -62,12 +61,7 @@ def check_sequence(seq_dir: Path, deep: bool = True) -> list[str]:
                 problems.append(f"{d / name}: {img.shape} {img.dtype}, expected "
                                 f"{cam['height']}x{cam['width']}x{channels} {np.dtype(dtype).name}")
 
-    for rel, digest in hashes.items():
-        p = (seq_dir / rel).resolve() if rel.startswith("..") else seq_dir / rel
-        if not p.is_file():
-            problems.append(f"{p}: listed in vogen.yaml but missing")
-        elif sha256_file(p) != digest:
-            problems.append(f"{p}: sha256 differs from vogen.yaml (file changed)")
+    problems += kitti.verify_hashes(seq_dir, hashes)
 
     try:
         calib = kitti.read_calib(seq_dir / "calib.txt")
@@ -100,32 +94,73 @@ def check_sequence(seq_dir: Path, deep: bool = True) -> list[str]:
     return problems
 
 
-def check_dataset_cli(root: str, sequence: str | None) -> None:
-    import sys
+def check_dataset(root: str, sequence: str | None = None, repair: bool = False) -> tuple[list[str], bool]:
+    """Check every sequence of a dataset (or one); returns (report lines, all good).
 
-    import click
+    Besides each complete sequence, it reports what is not complete: a staging or swap folder left by
+    a render that was killed (`incomplete: interrupted render`; `repair` removes it or puts the old
+    sequence back, as the next render of that sequence would), and a batch folder whose index.csv
+    lists sequences that are not there."""
+    import csv
+
+    from generator.writer import interrupted_leftovers, recover_interrupted
 
     root_p = Path(root)
     seq_root = root_p / "sequences"
     if not seq_root.is_dir():
         raise UserError(f"{root} is not a KITTI-layout dataset (no sequences/ folder)")
-    if sequence is not None:
-        if not re.fullmatch(r"\d{2,4}", sequence) or not (seq_root / sequence).is_dir():
-            raise UserError(f"{root} has no sequence {sequence!r}")
-        seqs = [seq_root / sequence]
-    else:
-        seqs = sorted(p for p in seq_root.iterdir() if p.is_dir() and re.fullmatch(r"\d{2,4}", p.name))
-        if not seqs:
-            raise UserError(f"{seq_root} holds no sequence")
+    if sequence is not None and not re.fullmatch(r"[0-9]{2,4}", sequence):
+        raise UserError(f"--sequence must be 2 to 4 digits (KITTI style, e.g. 00), got {sequence!r}")
+    lines: list[str] = []
     bad = 0
+    leftovers = interrupted_leftovers(root_p, sequence)
+    for seq in sorted({f[0] for f in leftovers}):
+        if repair:
+            for line in recover_interrupted(root_p, seq):
+                lines.append(f"{seq}: repaired: {line}")
+        else:
+            bad += 1
+            kinds = ", ".join(sorted(f[3].name for f in leftovers if f[0] == seq))
+            lines.append(f"{seq}: incomplete: interrupted render ({kinds}); render it again or run "
+                         f"vogen check --repair")
+    if sequence is not None:
+        seqs = [seq_root / sequence] if (seq_root / sequence).is_dir() else []
+        if not seqs and not leftovers:
+            raise UserError(f"{root} has no sequence {sequence!r}")
+    else:
+        seqs = sorted(p for p in seq_root.iterdir() if p.is_dir() and re.fullmatch(r"[0-9]{2,4}", p.name))
+    index = root_p / "index.csv"
+    if index.is_file() and sequence is None:   # a `vogen batch` folder: every planned sequence
+        try:
+            with open(index, newline="", encoding="utf-8") as f:
+                planned = [row["sequence"] for row in csv.DictReader(f)]
+        except (OSError, KeyError, csv.Error, UnicodeDecodeError) as e:
+            raise UserError(f"{index}: unreadable batch index ({e})") from None
+        missing = [n for n in planned if not (seq_root / n / "vogen.yaml").is_file()]
+        if missing:
+            bad += 1
+            lines.append(f"{index}: {len(missing)} of {len(planned)} planned sequences are not complete "
+                         f"({', '.join(missing[:8])}{' ...' if len(missing) > 8 else ''}); rerun the batch")
+    if not seqs and not lines:
+        raise UserError(f"{seq_root} holds no sequence")
     for seq in seqs:
         problems = check_sequence(seq)
         if problems:
             bad += 1
-            click.echo(f"{seq.name}: {len(problems)} problem(s)")
-            for p in problems:
-                click.echo(f"  {p}")
+            lines.append(f"{seq.name}: {len(problems)} problem(s)")
+            lines += [f"  {p}" for p in problems]
         else:
             meta = yaml.safe_load((seq / "vogen.yaml").read_text(encoding="utf-8"))
-            click.echo(f"{seq.name}: ok ({meta['frames']} frames, {len(meta['sha256'])} files verified)")
-    sys.exit(1 if bad else 0)
+            lines.append(f"{seq.name}: ok ({meta['frames']} frames, {len(meta['sha256'])} files verified)")
+    return lines, bad == 0
+
+
+def check_dataset_cli(root: str, sequence: str | None, repair: bool = False) -> None:
+    import sys
+
+    import click
+
+    lines, ok = check_dataset(root, sequence, repair)
+    for line in lines:
+        click.echo(line)
+    sys.exit(0 if ok else 1)

@@ -26,6 +26,11 @@ class _Group(click.Group):
             return super().invoke(ctx)
         except UserError as e:
             _fail(str(e))
+        except OSError as e:
+            # A full disk, a folder that vanished, no permission: what the system said, and where.
+            # Writers have already removed what they staged (nothing half-written is left behind).
+            where = f"{e.filename}: " if e.filename else ""
+            _fail(f"{where}{e.strerror or e}")
         except KeyboardInterrupt:
             _fail("interrupted")
 
@@ -35,6 +40,8 @@ class _Group(click.Group):
 def main():
     """vogen: procedural driving sequences in the KITTI odometry format, and the VO kit that uses them."""
 
+
+_QUIET_HELP = "No progress bar (the environment variable TQDM_DISABLE=1 does the same)."
 
 _WEATHER_EXTRA = ("visibility_m", "rain_mm_h", "exposure_ms", "airlight", "fog_height_falloff", "wind_mps",
                   "weather_seed")
@@ -69,16 +76,21 @@ def _weather_options(f):
 @main.command()
 @click.option("--preset", default="town", show_default=True,
               help="A preset name (town, suburb, highway) or a path to your own preset YAML.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the whole world.")
-@click.option("--frames", type=int, default=100, show_default=True, help="Number of frames.")
-@click.option("--fps", type=float, default=10.0, show_default=True, help="Frame rate (Hz).")
-@click.option("--width", type=int, default=1241, show_default=True)
-@click.option("--height", type=int, default=376, show_default=True)
-@click.option("--fx", type=float, default=None, help="Focal length x in pixels (default: KITTI 00 P2).")
-@click.option("--fy", type=float, default=None, help="Focal length y in pixels (default: = fx).")
-@click.option("--cx", type=float, default=None, help="Principal point x (default: KITTI 00, scaled).")
-@click.option("--cy", type=float, default=None, help="Principal point y (default: KITTI 00, scaled).")
-@click.option("--sequence", default="00", show_default=True, help="Sequence number NN.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the whole world (0..4294967295).")
+@click.option("--frames", type=int, default=100, show_default=True, help="Number of frames (1..1000000).")
+@click.option("--fps", type=float, default=10.0, show_default=True,
+              help="Frame rate (Hz, 0.1..1000). The physics may take at most 1e8 MuJoCo steps a run "
+                   "(settling + frames x steps per frame; the default 2 ms step at 10 fps is 50 a frame).")
+@click.option("--width", type=int, default=1241, show_default=True, help="Image width (32..8192 pixels).")
+@click.option("--height", type=int, default=376, show_default=True, help="Image height (32..8192 pixels).")
+@click.option("--fx", type=float, default=None,
+              help="Focal length x in pixels, 1..1e6 (default: KITTI 00 P2).")
+@click.option("--fy", type=float, default=None, help="Focal length y in pixels, 1..1e6 (default: = fx).")
+@click.option("--cx", type=float, default=None,
+              help="Principal point x, -width..2 x width (default: KITTI 00, scaled).")
+@click.option("--cy", type=float, default=None,
+              help="Principal point y, -height..2 x height (default: KITTI 00, scaled).")
+@click.option("--sequence", default="00", show_default=True, help="Sequence number NN (2 to 4 digits 0-9).")
 @click.option("--out", "out_dir", default="out", show_default=True, type=click.Path(file_okay=False),
               help="Dataset root; the sequence goes to OUT/sequences/NN.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing sequence NN in OUT.")
@@ -94,11 +106,13 @@ def _weather_options(f):
 @click.option("--road-roughness", default="0", show_default=True,
               help="Road surface roughness 0..100 (bumps, potholes -> suspension vibration; 0 = smooth).")
 @click.option("--mask-parked", is_flag=True, help="Also put parked cars into mask_2 (they stay in background_2).")
+@click.option("--quiet", is_flag=True, help=_QUIET_HELP)
 def render(**kwargs):
     """Render a KITTI odometry sequence of a procedural town."""
     from generator.pipeline import render_sequence_cli
 
     kwargs["weather_options"] = {k: kwargs.pop(k) for k in _WEATHER_EXTRA}
+    kwargs["progress"] = not kwargs.pop("quiet")
     render_sequence_cli(**kwargs)
 
 
@@ -109,11 +123,12 @@ def render(**kwargs):
               help="Dataset root to write; the sequence goes to OUT/sequences/NN.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing sequence NN in OUT.")
 @_weather_options
-def weather(src, sequence, out_dir, overwrite, **opts):
+@click.option("--quiet", is_flag=True, help=_QUIET_HELP)
+def weather(src, sequence, out_dir, overwrite, quiet, **opts):
     """Apply weather to an already rendered sequence (byte-identical to rendering it with that weather)."""
     from generator.weather.composite import weather_cli
 
-    weather_cli(src, sequence, out_dir, overwrite, **opts)
+    weather_cli(src, sequence, out_dir, overwrite, quiet=quiet, **opts)
 
 
 @main.command()
@@ -133,11 +148,13 @@ def preview(root, sequence, count, out_path, video):
 @main.command()
 @click.argument("root", type=click.Path())
 @click.option("--sequence", default=None, help="Check only sequence NN (default: all).")
-def check(root, sequence):
+@click.option("--repair", is_flag=True,
+              help="Undo or finish what a killed render left (staging folders, a half-done overwrite).")
+def check(root, sequence, repair):
     """Verify a rendered dataset: layout, counts, encodings and sha256 of every file."""
     from generator.check import check_dataset_cli
 
-    check_dataset_cli(root, sequence)
+    check_dataset_cli(root, sequence, repair)
 
 
 @main.command()
@@ -151,11 +168,12 @@ def check(root, sequence):
                                                   "default: start a local Ray.")
 @click.option("--dry-run", is_flag=True, help="Print the expanded jobs and the estimated cost; run nothing.")
 @click.option("--progress/--no-progress", default=True, show_default=True, help="Progress bar on stderr.")
-def batch(plan, out_dir, engine, workers, ray_address, dry_run, progress):
+@click.option("--quiet", is_flag=True, help="Same as --no-progress (TQDM_DISABLE=1 too).")
+def batch(plan, out_dir, engine, workers, ray_address, dry_run, progress, quiet):
     """Render an augmentation set from a plan YAML (seeds x presets x weather x traffic x frames)."""
     from generator.batch.run import batch_cli
 
-    batch_cli(plan, out_dir, engine, workers, ray_address, dry_run, progress)
+    batch_cli(plan, out_dir, engine, workers, ray_address, dry_run, progress and not quiet)
 
 
 @main.group()
@@ -168,14 +186,15 @@ def bench():
               help="Grid YAML (default: benchmarks/robustness.yaml).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="robustness", show_default=True,
               help="Report folder; its cache/ keeps every step, so a rerun resumes.")
-def robustness(config, out_dir):
+@click.option("--quiet", is_flag=True, help=_QUIET_HELP)
+def robustness(config, out_dir, quiet):
     """Run the robustness grid: systems x conditions -> robustness.csv/.md and plots."""
     from pathlib import Path
 
     from benchmarks.robustness import DEFAULT_CONFIG, GridError, run_grid
 
     try:
-        run_grid(Path(config) if config else DEFAULT_CONFIG, Path(out_dir), echo=click.echo)
+        run_grid(Path(config) if config else DEFAULT_CONFIG, Path(out_dir), echo=click.echo, progress=not quiet)
     except GridError as e:
         raise UserError(str(e)) from None
 
@@ -186,14 +205,15 @@ def robustness(config, out_dir):
                    "(default: benchmarks/train_robust.yaml).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="runs/robust-deepvo",
               show_default=True, help="Run directory: data/ (the augmentation set), best.pt, losses.csv.")
-def train_robust(config, out_dir):
+@click.option("--quiet", is_flag=True, help="No progress bar or per-epoch lines from the training step.")
+def train_robust(config, out_dir, quiet):
     """Build the weather-augmentation set, inpaint it and train the Robust DeepVO the grid evaluates."""
     from pathlib import Path
 
     from benchmarks.train_robust import DEFAULT_CONFIG, TrainRobustError, train_robust as run
 
     try:
-        run(Path(config) if config else DEFAULT_CONFIG, Path(out_dir), echo=click.echo)
+        run(Path(config) if config else DEFAULT_CONFIG, Path(out_dir), echo=click.echo, quiet=quiet)
     except TrainRobustError as e:
         raise UserError(str(e)) from None
 
@@ -203,14 +223,15 @@ def train_robust(config, out_dir):
               help="Frozen cases YAML (default: benchmarks/frozen/cases.yaml).")
 @click.option("--case", "only", multiple=True, help="Run only this case (repeatable).")
 @click.option("--update", is_flag=True, help="Re-freeze the cases on purpose and say what moved.")
-def regress(cases_path, only, update):
-    """Re-render frozen cases and report every file that changed (exit 1 on any change)."""
+@click.option("--exact", is_flag=True, help="Demand identical bytes (no tolerance class).")
+def regress(cases_path, only, update, exact):
+    """Re-render frozen cases and compare every file: identical, within tolerance, or changed (exit 1)."""
     from pathlib import Path
 
     from benchmarks.regress import FROZEN_DIR, run_regress
 
     changed = run_regress(Path(cases_path) if cases_path else FROZEN_DIR / "cases.yaml", update=update,
-                          only=list(only) or None, echo=click.echo)
+                          only=list(only) or None, echo=click.echo, exact=exact)
     sys.exit(1 if changed else 0)
 
 

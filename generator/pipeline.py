@@ -12,6 +12,8 @@ import numpy as np
 
 from generator import __version__
 from generator.errors import UserError
+from generator.provenance import provenance
+from vo.kitti import round_metadata as kitti_round
 
 # KITTI odometry sequence 00, P2 (the left colour camera), at 1241 x 376.
 KITTI_WIDTH, KITTI_HEIGHT = 1241, 376
@@ -49,6 +51,7 @@ class RenderOptions:
     baseline_m: float = KITTI_BASELINE_M
     height_m: float = CAMERA_HEIGHT_M
     progress: bool = True
+    inside_batch: bool = False           # set by `vogen batch`, which holds OUT's lock itself
     stage_times: dict = field(default_factory=dict)  # filled with seconds per stage (benchmarks)
 
 
@@ -64,21 +67,79 @@ def resolve_camera(o: RenderOptions) -> dict:
             "forward_m": CAMERA_FORWARD_M}
 
 
+# Limits of `vogen render` (documented in its --help): what lies outside is refused before anything is
+# built or written. The simulation adds its own (generator.simulation: physics ranges and at most
+# MAX_PHYSICS_STEPS steps a run).
+MIN_SIZE, MAX_SIZE = 32, 8192            # pixels, each of width and height
+MAX_FRAMES = 1_000_000
+FPS_RANGE = (0.1, 1000.0)                # Hz
+FOCAL_RANGE = (1.0, 1e6)                 # pixels
+MAX_SEED = 2 ** 32 - 1                   # the random streams use 32 bits of the seed (scenes.rng)
+RIG_RANGE_M = (0.01, 10.0)               # baseline_m, height_m (batch plans can set these)
+SEQUENCE_RE = re.compile(r"[0-9]{2,4}")  # ASCII digits only (str.isdigit and \d accept any script's)
+
+
+def _number(flag: str, value, lo: float | None = None, hi: float | None = None) -> float:
+    """A finite float within [lo, hi]; UserError naming the option otherwise (NaN, inf, a string...)."""
+    import math
+
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    v = float(value) if ok else math.nan
+    if not math.isfinite(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
+        if lo is not None and hi is not None:
+            want = f"a number within {lo:g}..{hi:g}"
+        elif lo is not None:
+            want = f"a number >= {lo:g}"
+        else:
+            want = "a finite number"
+        raise UserError(f"{flag} must be {want}, got {_show(value)}")
+    return v
+
+
+def _show(value) -> str:
+    """A value as the user wrote it: 1e+09 and nan for floats (not np.float64(...)), repr otherwise."""
+    if isinstance(value, (float, np.floating)) and not isinstance(value, bool):
+        return f"{float(value):g}"
+    return repr(value)
+
+
+def _integer(flag: str, value, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
+        raise UserError(f"{flag} must be an integer within {lo}..{hi}, got {_show(value)}")
+    return int(value)
+
+
 def validate(o: RenderOptions) -> None:
-    if o.frames <= 0:
-        raise UserError(f"--frames must be >= 1, got {o.frames}")
-    if o.fps <= 0:
-        raise UserError(f"--fps must be > 0, got {o.fps}")
-    if o.width <= 0 or o.height <= 0:
-        raise UserError(f"resolution must be at least 1x1, got {o.width}x{o.height}")
-    if o.width > 8192 or o.height > 8192:
-        raise UserError(f"resolution {o.width}x{o.height} is larger than the supported 8192x8192")
+    """Every option on its own (no file is read, nothing is built): UserError with one line."""
+    o.frames = _integer("--frames", o.frames, 1, MAX_FRAMES)
+    _number("--fps", o.fps, *FPS_RANGE)
+    o.seed = _integer("--seed", o.seed, 0, MAX_SEED)
+    for flag, v in (("--width", o.width), ("--height", o.height)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise UserError(f"{flag} must be an integer, got {v!r}")
+    if not (MIN_SIZE <= o.width <= MAX_SIZE and MIN_SIZE <= o.height <= MAX_SIZE):
+        raise UserError(f"resolution must be within {MIN_SIZE}x{MIN_SIZE}..{MAX_SIZE}x{MAX_SIZE} pixels, "
+                        f"got {o.width}x{o.height}")
+    o.width, o.height = int(o.width), int(o.height)
     for name in ("fx", "fy"):
-        v = getattr(o, name)
-        if v is not None and v <= 0:
-            raise UserError(f"--{name} must be > 0, got {v}")
-    if not re.fullmatch(r"\d{2,4}", o.sequence):
-        raise UserError(f"--sequence must be 2 to 4 digits (KITTI style, e.g. 00), got {o.sequence!r}")
+        if getattr(o, name) is not None:
+            _number(f"--{name}", getattr(o, name), *FOCAL_RANGE)
+    # the principal point may lie off the image (a shifted lens), but not further than one image size
+    for name, size in (("cx", o.width), ("cy", o.height)):
+        if getattr(o, name) is not None:
+            _number(f"--{name}", getattr(o, name), -float(size), 2.0 * size)
+    _number("baseline_m", o.baseline_m, *RIG_RANGE_M)
+    _number("height_m", o.height_m, *RIG_RANGE_M)
+    if not isinstance(o.sequence, str) or not SEQUENCE_RE.fullmatch(o.sequence):
+        raise UserError(f"--sequence must be 2 to 4 ASCII digits 0-9 (KITTI style, e.g. 00), got {o.sequence!r}")
+    if o.gl not in ("osmesa", "egl"):
+        raise UserError(f"--gl must be osmesa or egl, got {o.gl!r}")
+    if not isinstance(o.preset, str) or not o.preset:
+        raise UserError(f"--preset must be a preset name or a YAML file, got {o.preset!r}")
+    if not isinstance(o.weather, str):
+        raise UserError(f"--weather must be a string such as fog:30,rain:60, got {o.weather!r}")
+    if o.density is not None:
+        _number("--density", o.density, 0.0, 100.0)
     weather_spec(o)  # raises UserError on a bad --weather / --density / override
     if o.traffic is not None:
         o.traffic = _percent("--traffic", o.traffic)
@@ -104,9 +165,22 @@ def weather_spec(o: RenderOptions):
 
 
 def prepare_output(o: RenderOptions) -> Path:
+    """Check OUT before anything is rendered: a folder, writable, not held by a running batch (unless
+    this render is that batch's own), and what an interrupted earlier write of the sequence left is
+    repaired first (see generator.writer.recover_interrupted)."""
+    from generator.writer import batch_lock_held, recover_interrupted
+
     root = Path(o.out_dir)
     if root.exists() and not root.is_dir():
         raise UserError(f"output {root} exists and is not a folder")
+    if not getattr(o, "inside_batch", False) and batch_lock_held(root):
+        raise UserError(f"a running vogen batch is writing to {root}; wait for it or choose another --out")
+    try:
+        for line in recover_interrupted(root, o.sequence):
+            print(f"vogen: note: {root}: {line}", file=sys.stderr)
+    except OSError as e:
+        raise UserError(f"{root}: cannot repair an interrupted write of sequence {o.sequence}: "
+                        f"{e.strerror or e}") from None
     seq_dir = root / "sequences" / o.sequence
     if (seq_dir.exists() or (root / "poses" / f"{o.sequence}.txt").exists()) and not o.overwrite:
         raise UserError(f"{root} already holds sequence {o.sequence}; pass --overwrite to replace it "
@@ -140,24 +214,55 @@ def kitti_poses(T_world_cam: np.ndarray) -> np.ndarray:
     return poses
 
 
+def resolve_inputs(o: RenderOptions, check_gl: bool = True) -> dict:
+    """Everything about the input that can be checked before a folder is made or a world is built:
+    the options (validate), the preset, the simulation's parameters and step budget
+    (generator.simulation.MAX_PHYSICS_STEPS) and the GL platform. Returns the resolved preset;
+    raises UserError (one line) on bad input."""
+    from generator.simulation import check_step_budget, resolve_params
+    from scenes.presets import load_preset
+
+    validate(o)
+    preset = load_preset(o.preset)  # PresetError is a UserError
+    try:
+        check_step_budget(resolve_params(o.seed, o.fps, preset.get("simulation")), o.frames)
+    except UserError as e:
+        raise UserError(f"simulation: {e}") from None
+    if check_gl:
+        from generator.render import configure_gl
+
+        configure_gl(o.gl)  # fails early and clearly when the GL library is missing
+    return preset
+
+
 def render_sequence(o: RenderOptions) -> Path:
     """Render one sequence; returns its folder. Raises UserError on bad input."""
-    validate(o)
-    from scenes.presets import PresetError, load_preset
-
-    try:
-        preset = load_preset(o.preset)
-    except PresetError as e:
-        raise UserError(str(e)) from None
+    preset = resolve_inputs(o)  # before any folder is made: a refused run writes nothing
+    made = [d for d in (Path(o.out_dir), Path(o.out_dir) / "sequences") if not d.exists()]
     root = prepare_output(o)
-    camera = resolve_camera(o)
+    try:
+        return _render_into(o, preset, root)
+    except BaseException:
+        # the writer has removed what it staged; the folders made for it go too (when empty), so a
+        # failed first render leaves no empty OUT/sequences behind
+        for d in reversed(made):
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+        raise
 
-    from generator.render import Renderer, configure_gl
 
-    configure_gl(o.gl)  # fails early and clearly when the GL library is missing
+def _render_into(o: RenderOptions, preset: dict, root: Path) -> Path:
+    """The render itself, into the checked output root (see render_sequence)."""
+    # Rounded as vogen.yaml writes them, before use: `vogen weather` reads these back, and must see
+    # the very numbers the direct render used.
+    camera = kitti_round(resolve_camera(o))
 
     from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
+    from generator.render import Renderer
     from generator.simulation import SimulationInputError, simulate_ego
+    from generator.traffic import TrafficInputError
     from generator.writer import SequenceWriter
     from scenes.build import build_world
     from vo import kitti
@@ -183,12 +288,14 @@ def render_sequence(o: RenderOptions) -> Path:
                 print(f"vogen: warning: traffic: {note}", file=sys.stderr)
     except SimulationInputError as e:
         raise UserError(f"simulation: {e}") from None
+    except TrafficInputError as e:
+        raise UserError(f"traffic: {e}") from None
     times["simulation"] = time.perf_counter() - t0
 
     T_body_cam, T_left_right = camera_rig(camera)
     T_world_cam = traj.T_world_body @ T_body_cam
     poses = kitti_poses(T_world_cam)
-    up0 = [float(x) for x in T_world_cam[0][:3, :3].T @ np.array([0.0, 0.0, 1.0])]  # world up, frame-0 cam
+    up0 = kitti_round([float(x) for x in T_world_cam[0][:3, :3].T @ np.array([0.0, 0.0, 1.0])])  # world up
     spec = weather_spec(o)
     wx = None
     if spec.active:
@@ -266,6 +373,7 @@ def render_sequence(o: RenderOptions) -> Path:
             "pose_convention": "left camera (image_2) to frame-0 camera, row-major 3x4, x right y down z forward",
             "up_in_pose_frame": up0,
             "pixel_convention": "pixel (u, v) is the ray K^-1 (u, v, 1); integer u, v are pixel centres",
+            "provenance": provenance(renderer.gl_renderer()),
         }
         out = writer.finish(poses, traj.times, kitti.projection_matrices(
             camera["fx"], camera["fy"], camera["cx"], camera["cy"], camera["baseline_m"]), meta)
@@ -314,7 +422,9 @@ def _traffic_meta(traffic, o) -> dict:
 def _progress(total: int, enabled: bool, desc: str):
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="frame", disable=not enabled, file=sys.stderr,
+    from generator.progress import bars_enabled
+
+    return tqdm(total=total, desc=desc, unit="frame", disable=not bars_enabled(enabled), file=sys.stderr,
                 dynamic_ncols=True)
 
 

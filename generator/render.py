@@ -53,8 +53,10 @@ def configure_gl(platform: str = "osmesa") -> None:
         if not hasattr(osmesa, "OSMesaCreateContextAttribs"):
             # pyrender 0.1.45 pins PyOpenGL 3.1.0, whose binding lacks this; a plain
             # `pip install -e .` puts that version back.
-            raise UserError("PyOpenGL is too old for OSMesa rendering (pyrender's pin 3.1.0): run "
-                            "'.venv/bin/pip install PyOpenGL==3.1.10' (bash run.sh does)")
+            import sys
+
+            raise UserError(f"PyOpenGL is too old for OSMesa rendering (pyrender's pin 3.1.0): run "
+                            f"'{sys.executable} -m pip install PyOpenGL==3.1.10' (bash run.sh does)")
     _gl_platform = platform
 
 
@@ -473,9 +475,43 @@ class Renderer:
     def _tick(self, name: str, seconds: float) -> None:
         self.timings[name] = self.timings.get(name, 0.0) + seconds
 
+    def gl_renderer(self) -> str:
+        """GL_RENDERER and GL_VERSION of the colour context (e.g. 'llvmpipe (LLVM 15.0.6, 256 bits);
+        4.5 (Core Profile) Mesa 22.3.6'): rasterisers differ, so vogen.yaml records which one drew."""
+        from OpenGL import GL
+
+        self._colour["renderer"]._platform.make_current()
+        parts = [GL.glGetString(name) for name in (GL.GL_RENDERER, GL.GL_VERSION)]
+        return "; ".join(p.decode("ascii", "replace") for p in parts if p)
+
     def close(self) -> None:
+        """Free both contexts. Under EGL they share one EGLDisplay (eglGetDisplay returns the same
+        handle), and pyrender's EGL teardown ends with eglTerminate(display), which left the second
+        context unusable: its delete failed with EGL_BAD_DISPLAY after a complete render. Each
+        context is destroyed here, and the display is left initialised (other renderers of this
+        process may use it; the process's exit releases it)."""
         for ctx in (self._colour, self._label):
-            ctx["renderer"].delete()
+            r = ctx["renderer"]
+            if getattr(r, "_platform", None) is None:   # closed already
+                continue
+            if hasattr(r._platform, "_egl_display"):
+                _keep_egl_display(r._platform)
+            r.delete()
+
+
+def _keep_egl_display(platform) -> None:
+    """Make pyrender's EGLPlatform.delete_context destroy its context but not terminate the shared
+    display (see Renderer.close)."""
+    def delete_context():
+        from OpenGL.EGL import EGL_NO_CONTEXT, EGL_NO_SURFACE, eglDestroyContext, eglMakeCurrent
+
+        if platform._egl_display is not None and platform._egl_context is not None:
+            eglMakeCurrent(platform._egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT)
+            eglDestroyContext(platform._egl_display, platform._egl_context)
+        platform._egl_context = None
+        platform._egl_display = None
+
+    platform.delete_context = delete_context
 
 
 def _read_depth_rect(x: int, y: int, w: int, h: int, znear: float, zfar: float) -> np.ndarray:

@@ -9,6 +9,30 @@ from pathlib import Path
 
 from generator.errors import UserError
 
+# Every mosaic carries this PNG text chunk, so a later `vogen preview --out` recognises its own file
+# and never overwrites anything else (a dataset frame, a figure) that happens to sit at that path.
+PREVIEW_TAG = (b"Software", b"vogen preview")
+
+
+def tag_png(png: bytes) -> bytes:
+    """Insert PREVIEW_TAG as a tEXt chunk right after IHDR (PNG spec 1.2, section 11.3.4.3)."""
+    import struct
+    import zlib
+
+    body = b"tEXt" + PREVIEW_TAG[0] + b"\0" + PREVIEW_TAG[1]
+    chunk = struct.pack(">I", len(body) - 4) + body + struct.pack(">I", zlib.crc32(body) & 0xFFFFFFFF)
+    end_ihdr = 8 + 4 + 4 + 13 + 4   # signature, IHDR length, type, data, CRC
+    return png[:end_ihdr] + chunk + png[end_ihdr:]
+
+
+def is_preview(path: Path) -> bool:
+    try:
+        with open(path, "rb") as f:
+            head = f.read(256)
+    except OSError:
+        return False
+    return b"tEXt" + PREVIEW_TAG[0] + b"\0" + PREVIEW_TAG[1] in head
+
 
 def preview_cli(root: str, sequence: str, count: int, out_path: str | None, video: bool) -> None:
     import click
@@ -19,7 +43,7 @@ def preview_cli(root: str, sequence: str, count: int, out_path: str | None, vide
     from generator.writer import decode_depth
 
     seq = Path(root) / "sequences" / sequence
-    if not re.fullmatch(r"\d{2,4}", sequence) or not (seq / "vogen.yaml").is_file():
+    if not re.fullmatch(r"[0-9]{2,4}", sequence) or not (seq / "vogen.yaml").is_file():
         raise UserError(f"{root} has no complete sequence {sequence!r} (no {seq / 'vogen.yaml'})")
     if count < 1:
         raise UserError(f"--frames must be >= 1, got {count}")
@@ -37,16 +61,25 @@ def preview_cli(root: str, sequence: str, count: int, out_path: str | None, vide
             t.append(colorize_depth(decode_depth(cv2.imread(str(seq / "depth_2" / name), -1))))
         return np.concatenate(t, axis=1)
 
-    rows = [tiles(names[i]) for i in preview_indices(len(names), count)]
     out = Path(out_path) if out_path else seq / "mosaic.png"
+    if out.suffix.lower() != ".png":
+        raise UserError(f"--out must be a .png file, got {out}")
+    mp4 = out.with_suffix(".mp4")
+    ours = out.is_file() and is_preview(out)
+    if out.exists() and not ours:
+        raise UserError(f"{out} exists and is not a vogen preview; choose another --out")
+    if video and mp4.exists() and not ours:
+        raise UserError(f"{mp4} exists and belongs to no vogen preview; choose another --out")
+    rows = [tiles(names[i]) for i in preview_indices(len(names), count)]
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_bytes(encode_png_rgb(np.concatenate(rows, axis=0)))
+        tmp = out.with_name(f".{out.name}.tmp")
+        tmp.write_bytes(tag_png(encode_png_rgb(np.concatenate(rows, axis=0))))
+        tmp.replace(out)
     except OSError as e:
         raise UserError(f"cannot write {out}: {e.strerror or e}") from None
     msg = f"wrote {out}"
     if video:
-        mp4 = out.with_suffix(".mp4")
         first = tiles(names[0])
         h, w = first.shape[:2]
         fps = 10.0

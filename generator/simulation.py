@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from generator.controller import PathTrack, RouteFollower, plan_speed_profile, profile_duration
-from generator.vehicle import Command, VehicleHandle, resolve_vehicle, vehicle_mjcf
+from generator.errors import UserError
+from generator.vehicle import DEFAULT_VEHICLE, Command, VehicleHandle, resolve_vehicle, vehicle_mjcf
 from scenes.rng import stream
 from scenes.world import Route
 
@@ -32,6 +33,19 @@ DEFAULT_PHYSICS = {
     "control_rate_hz": 100.0,     # controller update rate (an ECU rate), in whole physics steps
     "settle_s": 1.5,              # at rest on the springs, brakes on, before t = 0
 }
+# Bounds of the physics parameters, and of the whole run: settling plus every frame's substeps may
+# take at most MAX_PHYSICS_STEPS MuJoCo steps (the default 0.002 s step at 10 fps is 50 steps a frame,
+# so 1e8 steps are 2,000,000 frames), so no input makes the simulation run for hours unasked.
+TIMESTEP_RANGE_S = (1e-5, 0.01)
+CONTROL_RATE_RANGE_HZ = (1.0, 1e5)
+SETTLE_RANGE_S = (0.0, 60.0)
+INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast")
+# Controller parameters that size arrays (the speed profile's grid, the smoothing kernel, the curve
+# window): bounded so that no value makes planning run out of memory or time.
+CONTROLLER_RANGES = {"profile_step_m": (0.05, 10.0, "m"), "curvature_smoothing_m": (0.0, 100.0, "m"),
+                     "curve_window_m": (0.0, 1000.0, "m")}
+MAX_INITIAL_SPEED_MPS = 70.0
+MAX_PHYSICS_STEPS = 100_000_000
 
 DEFAULT_CONTROLLER = {
     "lookahead_min_m": 3.0,
@@ -71,8 +85,9 @@ class EgoTrajectory:
     params: dict = field(default_factory=dict)  # every resolved parameter (for vogen.yaml)
 
 
-class SimulationInputError(ValueError):
-    """Bad input to the simulation (a ValueError with a one-line message)."""
+class SimulationInputError(UserError, ValueError):
+    """Bad input to the simulation (a ValueError with a one-line message; a UserError, so the
+    `vogen` command prints it as one line and exits with status 2)."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -200,12 +215,59 @@ class Simulation:
 # ---------------------------------------------------------------------------------------------
 def _merge(section: str, defaults: dict, given: dict | None) -> dict:
     out = dict(defaults)
+    if given is not None and not isinstance(given, dict):
+        raise SimulationInputError(f"simulation parameters {section}: expected a mapping, got {given!r}")
     for k, v in (given or {}).items():
         if k not in out:
             raise SimulationInputError(
                 f"unknown simulation parameter {section}.{k}; known: {', '.join(sorted(out))}")
-        out[k] = v
+        out[k] = _typed(section, k, out[k], v)
     return out
+
+
+def _typed(section: str, key: str, default, value):
+    """`value` if it has the type of `default` (a finite number for a number; a bool, a string),
+    else SimulationInputError naming the parameter."""
+    if isinstance(default, bool):
+        ok = isinstance(value, bool)
+        want = "true or false"
+    elif isinstance(default, str):
+        ok = isinstance(value, str)
+        want = "a string"
+    else:
+        ok = (isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+              and math.isfinite(float(value)))
+        want = "a finite number"
+    if not ok:
+        raise SimulationInputError(f"{section}.{key} must be {want}, got {value!r}")
+    return value
+
+
+def _in_range(name: str, value: float, lo: float, hi: float, unit: str) -> float:
+    v = float(value)
+    if not lo <= v <= hi:
+        raise SimulationInputError(f"{name} must be within {lo:g}..{hi:g} {unit}, got {value:g}")
+    return v
+
+
+def physics_steps(params: dict, frames: int) -> int:
+    """MuJoCo steps of a run of `frames` frames with resolved `params` (resolve_params): the
+    settling (whole control periods, at least one) plus every frame after the first."""
+    phys = params["physics"]
+    every = int(phys["control_every_steps"])
+    settle = max(int(round(float(phys["settle_s"]) / float(phys["timestep_s"]))) // every, 1) * every
+    return settle + (int(frames) - 1) * int(phys["substeps_per_frame"])
+
+
+def check_step_budget(params: dict, frames: int) -> None:
+    """SimulationInputError when the run would take more than MAX_PHYSICS_STEPS physics steps."""
+    n = physics_steps(params, frames)
+    if n > MAX_PHYSICS_STEPS:
+        phys = params["physics"]
+        raise SimulationInputError(
+            f"{frames} frames at {phys['fps']:g} fps with a {phys['timestep_s']:.3g} s physics step and "
+            f"{phys['settle_s']:g} s of settling need {n:.3g} physics steps, more than the {MAX_PHYSICS_STEPS:.0e} "
+            f"allowed; use fewer frames, a higher --fps (a shorter drive) or a larger physics.timestep_s")
 
 
 def resolve_params(seed: int, fps: float, params: dict | None) -> dict:
@@ -219,18 +281,24 @@ def resolve_params(seed: int, fps: float, params: dict | None) -> dict:
     rng = stream(seed, "ego")
     drawn = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in DRIVER_RANGES.items()}
     driver = _merge("driver", {**drawn, **DEFAULT_DRIVER_FIXED}, params.get("driver"))
+    given_vehicle = params.get("vehicle")
+    if given_vehicle is not None and not isinstance(given_vehicle, dict):
+        raise SimulationInputError(f"simulation parameters vehicle: expected a mapping, got {given_vehicle!r}")
+    for k, v in (given_vehicle or {}).items():
+        if k in DEFAULT_VEHICLE:   # unknown keys: resolve_vehicle says which are known
+            _typed("vehicle", k, DEFAULT_VEHICLE[k], v)
     try:
-        vehicle = resolve_vehicle(params.get("vehicle"))
+        vehicle = resolve_vehicle(given_vehicle)
     except ValueError as e:
         raise SimulationInputError(str(e)) from None
-    dt_max = float(phys["timestep_s"])
-    if not (math.isfinite(dt_max) and 0 < dt_max <= 0.01):
-        raise SimulationInputError(f"physics.timestep_s must be in (0, 0.01] s, got {phys['timestep_s']!r}")
+    if phys["integrator"] not in INTEGRATORS:
+        raise SimulationInputError(f"physics.integrator must be one of {', '.join(INTEGRATORS)}, "
+                                   f"got {phys['integrator']!r}")
+    dt_max = _in_range("physics.timestep_s", phys["timestep_s"], *TIMESTEP_RANGE_S, "s")
+    rate = _in_range("physics.control_rate_hz", phys["control_rate_hz"], *CONTROL_RATE_RANGE_HZ, "Hz")
+    _in_range("physics.settle_s", phys["settle_s"], *SETTLE_RANGE_S, "s")
     substeps = max(int(math.ceil(1.0 / (fps * dt_max) - 1e-9)), 1)
     dt = 1.0 / (fps * substeps)
-    rate = float(phys["control_rate_hz"])
-    if not (math.isfinite(rate) and rate > 0):
-        raise SimulationInputError(f"physics.control_rate_hz must be > 0, got {phys['control_rate_hz']!r}")
     control_every = max(int(round(1.0 / (rate * dt))), 1)
     phys.update(timestep_s=dt, substeps_per_frame=substeps, fps=float(fps), control_every_steps=control_every,
                 control_rate_hz=1.0 / (control_every * dt), ground="plane")
@@ -239,6 +307,9 @@ def resolve_params(seed: int, fps: float, params: dict | None) -> dict:
             raise SimulationInputError(f"driver.{k} must be > 0, got {driver[k]!r}")
     if float(driver["initial_speed_mps"]) < 0:
         raise SimulationInputError("driver.initial_speed_mps must be >= 0")
+    _in_range("driver.initial_speed_mps", driver["initial_speed_mps"], 0.0, MAX_INITIAL_SPEED_MPS, "m/s")
+    for k, (lo, hi, unit) in CONTROLLER_RANGES.items():
+        _in_range(f"controller.{k}", ctrl[k], lo, hi, unit)
     return {"physics": phys, "vehicle": vehicle, "controller": ctrl, "driver": driver, "seed": int(seed)}
 
 
@@ -286,6 +357,7 @@ def simulate_ego(route: Route, frames: int, fps: float = 10.0, seed: int = 0, pa
     frames = int(frames)
     pts, lim = _check_route(route)
     P = resolve_params(seed, fps, params)
+    check_step_budget(P, frames)
     phys, veh, ctrl, drv = P["physics"], P["vehicle"], P["controller"], P["driver"]
     duration = (frames - 1) / fps
 

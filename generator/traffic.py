@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from generator.errors import UserError
 from scenes.rng import stream
 
 # Density: actors at --traffic 100 per preset (scaled linearly); clamped by what the graph holds.
@@ -52,8 +53,8 @@ SIGNAL = {"green_s": 18.0, "all_red_s": 2.5, "share": 0.4}   # share of 4-way ju
 PED_SPEED = (1.1, 1.6)
 
 
-class TrafficInputError(ValueError):
-    pass
+class TrafficInputError(UserError, ValueError):
+    """Traffic cannot be made for this world (one line; a UserError, so `vogen` exits with status 2)."""
 
 
 # ---------------------------------------------------------------------------------------------

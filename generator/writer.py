@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -28,8 +29,6 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import yaml
-
 from vo import kitti
 from vo.kitti import sha256_file  # noqa: F401  (re-exported: generator.check uses it)
 
@@ -155,12 +154,17 @@ class SequenceWriter:
         self._write_bytes(rel, data)
 
     def finish(self, poses: np.ndarray, times: np.ndarray, calib: dict, metadata: dict) -> Path:
-        """Write calib, times, poses and finally vogen.yaml; then move the sequence into place."""
+        """Write calib, times, poses and vogen.yaml into the staging folder, then swap it into place.
+
+        Everything, vogen.yaml included, is complete in the staging folder before anything the user
+        had is touched: a full disk or any other failure up to here leaves an existing sequence as it
+        was. The swap itself (`_swap`) is a few renames that `recover_interrupted` can undo or finish
+        after a kill at any point."""
         self.flush()
         self._pool.shutdown()
         kitti.write_calib(self.stage / "calib.txt", calib)
         kitti.write_times(self.stage / "times.txt", times)
-        poses_stage = self.stage / "poses.txt"
+        poses_stage = self.stage / STAGED_POSES
         kitti.write_poses(poses_stage, poses)
         for rel in ("calib.txt", "times.txt"):
             self.hashes[rel] = sha256_file(self.stage / rel)
@@ -173,29 +177,131 @@ class SequenceWriter:
         files = {rel: self.hashes[rel] for rel in sorted(self.hashes)}
         files[meta["poses_file"]] = poses_hash
         meta["sha256"] = files
-
-        # Move into place: the poses file first, the sequence folder next (vogen.yaml inside it is the
-        # completion mark, so it goes in last of all).
-        self.poses_path.parent.mkdir(parents=True, exist_ok=True)
-        old = None
-        if self.final_dir.exists():
-            if not self.overwrite:
-                raise FileExistsError(self.final_dir)
-            old = self.final_dir.with_name(f".{self.sequence}.old-{os.getpid()}")
-            os.replace(self.final_dir, old)
-        os.replace(poses_stage, self.poses_path)
-        os.replace(self.stage, self.final_dir)
-        text = yaml.safe_dump(meta, sort_keys=False, default_flow_style=None, width=100)
-        tmp = self.final_dir / ".vogen.yaml.tmp"
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, self.final_dir / "vogen.yaml")
-        if old is not None:
-            shutil.rmtree(old)
+        tmp = self.stage / ".vogen.yaml.tmp"
+        tmp.write_text(kitti.dump_metadata(meta), encoding="utf-8")
+        _rename(tmp, self.stage / "vogen.yaml")
+        self._swap()
         return self.final_dir
 
+    def _swap(self) -> None:
+        """Old out of the way (sequence folder, then its poses, into `.NN.old-PID`), new poses in,
+        new folder in, old removed. Each step is one rename; see `recover_interrupted`."""
+        self.poses_path.parent.mkdir(parents=True, exist_ok=True)
+        old = self.root / "sequences" / f".{self.sequence}.old-{os.getpid()}"
+        if self.final_dir.exists() or self.poses_path.exists():
+            if not self.overwrite:
+                raise FileExistsError(self.final_dir)
+            if self.final_dir.exists():
+                _rename(self.final_dir, old)
+            else:
+                old.mkdir()
+            if self.poses_path.exists():
+                _rename(self.poses_path, old / OLD_POSES)
+        _rename(self.stage / STAGED_POSES, self.poses_path)
+        _rename(self.stage, self.final_dir)
+        if old.exists():
+            shutil.rmtree(old)
+
     def abort(self) -> None:
-        """Remove everything this writer staged (on error or Ctrl-C)."""
+        """Remove everything this writer staged and undo a swap it had begun (on error or Ctrl-C)."""
         for fut in self._pending:
             fut.cancel()
         self._pool.shutdown(wait=True, cancel_futures=True)
-        shutil.rmtree(self.stage, ignore_errors=True)
+        recover_interrupted(self.root, self.sequence, pids={os.getpid()})
+
+
+# -- interrupted writes -----------------------------------------------------------------------------
+STAGED_POSES = ".poses.txt"        # the new poses inside the staging folder, until the swap
+OLD_POSES = ".poses.txt"           # the old poses inside `.NN.old-PID`, while the swap runs
+_LEFTOVER = re.compile(r"^\.([0-9]{2,4})\.(partial|old)-([0-9]+)$")
+_rename = os.replace               # one name, so tests can inject a failure at each step of the swap
+
+
+BATCH_LOCK = ".vogen-batch.lock"   # held (flock) by a running `vogen batch` on its --out
+
+
+def batch_lock_held(root: Path) -> bool:
+    """Whether a running `vogen batch` holds root's lock (another process's flock on BATCH_LOCK)."""
+    import fcntl
+
+    path = Path(root) / BATCH_LOCK
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except OSError:
+        return True
+    finally:
+        os.close(fd)   # closing drops a lock we took
+    return False
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def interrupted_leftovers(root: Path, sequence: str | None = None) -> list[tuple[str, str, int, Path]]:
+    """(sequence, "partial" | "old", pid, path) for every staging or swap folder under root/sequences
+    whose writer is gone (PIDs are of this machine: a dataset on a shared disk written from another
+    machine looks interrupted here; do not recover it while that machine writes)."""
+    seq_root = Path(root) / "sequences"
+    out = []
+    if not seq_root.is_dir():
+        return out
+    for p in sorted(seq_root.iterdir()):
+        m = _LEFTOVER.match(p.name)
+        if m and p.is_dir() and (sequence is None or m.group(1) == sequence):
+            pid = int(m.group(3))
+            if not _pid_alive(pid):
+                out.append((m.group(1), m.group(2), pid, p))
+    return out
+
+
+def recover_interrupted(root: Path, sequence: str, pids: set[int] | None = None) -> list[str]:
+    """Undo or finish what an interrupted write of sequence NN left; returns what was done, one line
+    each. `pids`: only these writers (abort() passes its own); default: every writer that is gone.
+
+    The swap's states and their repair:
+      `.NN.partial-PID` alone        an interrupted render: removed.
+      `.NN.old-PID` and NN           the new sequence is in place: the old copy is removed.
+      `.NN.old-PID`, no NN           killed mid-swap: the old sequence and its poses are put back.
+    """
+    root = Path(root)
+    seq_root = root / "sequences"
+    final = seq_root / sequence
+    poses = root / "poses" / f"{sequence}.txt"
+    if pids is None:
+        found = interrupted_leftovers(root, sequence)
+    else:
+        found = [(sequence, kind, pid, seq_root / f".{sequence}.{kind}-{pid}")
+                 for pid in sorted(pids) for kind in ("partial", "old")]
+        found = [f for f in found if f[3].is_dir()]
+    done = []
+    for _, kind, pid, path in sorted(found, key=lambda f: f[1] == "partial"):  # "old" first
+        if kind == "old":
+            if final.exists():
+                shutil.rmtree(path)
+                done.append(f"removed {path.name}, the previous copy left by a completed overwrite")
+                continue
+            if (path / OLD_POSES).is_file():   # else they were never moved
+                _rename(path / OLD_POSES, poses)
+            if (path / "vogen.yaml").is_file():
+                _rename(path, final)
+                done.append(f"restored sequence {sequence} and its poses from an interrupted overwrite")
+            else:
+                shutil.rmtree(path)
+                done.append(f"restored poses/{sequence}.txt from an interrupted overwrite")
+        else:
+            shutil.rmtree(path, ignore_errors=True)
+            done.append(f"removed {path.name}, the staging folder of an interrupted render")
+    return done

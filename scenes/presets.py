@@ -13,11 +13,15 @@ from pathlib import Path
 
 import yaml
 
+from generator.errors import UserError
+
 PRESET_DIR = Path(__file__).with_name("presets")
 
 
-class PresetError(ValueError):
-    """A preset cannot be loaded; the message is one line: which preset, which key, why."""
+class PresetError(UserError, ValueError):
+    """A preset cannot be loaded; the message is one line: which preset, which key, why.
+
+    A UserError, so the `vogen` command prints it as one line and exits with status 2."""
 
 
 @dataclass(frozen=True)
@@ -144,16 +148,16 @@ def list_presets() -> list[str]:
 
 
 def _read_yaml(path: Path, label: str) -> dict:
+    """A preset file: a regular file of at most 1 MiB (generator.yamlio), read with YAML 1.2 numbers
+    (`1e9` and `1.0e9` are floats, not strings)."""
+    from generator.yamlio import read_small_text, safe_load
+
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise PresetError(f"preset {label}: file not found") from None
-    except IsADirectoryError:
-        raise PresetError(f"preset {label}: is a directory, not a YAML file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise PresetError(f"preset {label}: cannot read: {e}") from None
+        text = read_small_text(path, f"preset {label}")
+    except UserError as e:
+        raise PresetError(str(e)) from None
     try:
-        data = yaml.safe_load(text)
+        data = safe_load(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

@@ -53,5 +53,5 @@ def test_flownet_weights_load_by_key(tmp_path):
     with pytest.raises(VOError, match="channels_scale"):
         load_flownet(DeepVO(ModelConfig(64, 64, 16, channels_scale=0.5)), str(tmp_path / "flownets.pth.tar"))
     (tmp_path / "junk").write_text("no")
-    with pytest.raises(VOError, match="cannot load"):
+    with pytest.raises(VOError, match="not readable"):
         load_flownet(dst, str(tmp_path / "junk"))

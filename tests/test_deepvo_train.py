@@ -51,8 +51,8 @@ def test_seeded_training_is_bit_reproducible_and_resume_continues_identically(da
     b = train(opts(data, tmp_path / "b", epochs=2))
     assert [h["train"] for h in a["history"][:2]] == [h["train"] for h in b["history"]]
     train(opts(data, tmp_path / "b", epochs=3, resume=True))
-    ca = torch.load(tmp_path / "a" / "last.pt", weights_only=False)
-    cb = torch.load(tmp_path / "b" / "last.pt", weights_only=False)
+    ca = torch.load(tmp_path / "a" / "last.pt", weights_only=True)
+    cb = torch.load(tmp_path / "b" / "last.pt", weights_only=True)
     assert ca["epoch"] == cb["epoch"] == 3
     assert states_equal(ca["model"], cb["model"])
     assert losses(tmp_path / "a") == losses(tmp_path / "b")
@@ -155,7 +155,7 @@ def test_cli_bad_inputs(data, run, tmp_path):
     torch.save({"a": 1}, tmp_path / "foreign.pt")
     pbase = ["--data", data, "--sequence", "00", "--out", tmp_path / "e.txt"]
     assert "not a vogen DeepVO checkpoint" in _one_line_exit_2(_cli(predict_command, ["--ckpt", tmp_path / "foreign.pt"] + pbase))
-    ck = torch.load(run / "best.pt", weights_only=False)
+    ck = torch.load(run / "best.pt", weights_only=True)
     ck["model_config"]["hidden"] = 64
     torch.save(ck, tmp_path / "other.pt")
     assert "do not fit" in _one_line_exit_2(_cli(predict_command, ["--ckpt", tmp_path / "other.pt"] + pbase))

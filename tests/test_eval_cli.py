@@ -104,6 +104,13 @@ def test_plots(files, tmp_path):
     names = sorted(p.name for p in (tmp_path / "plots").iterdir())
     assert names == ["est_ate.png", "est_kitti_length.png", "est_kitti_speed.png", "est_path_xz.png"]
     assert all((tmp_path / "plots" / n).read_bytes()[:4] == b"\x89PNG" for n in names)
+    # est.tum and est.csv would both be "est": each keeps its own plots
+    (tmp_path / "est.csv").write_bytes((d / "gt.csv").read_bytes())
+    code, _, err = run([d / "gt.tum", d / "est.tum", tmp_path / "est.csv", "--plot", tmp_path / "two"])
+    assert code == 0, err
+    names = sorted(p.name for p in (tmp_path / "two").iterdir())
+    assert names == sorted(f"est.{s}_{k}.png" for s in ("csv", "tum")
+                           for k in ("ate", "kitti_length", "kitti_speed", "path_xz")), names
 
 
 def _kitti_lines(gt):
@@ -206,3 +213,144 @@ def test_through_vogen_group_subprocess(files):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 0 and "--rpe-delta" in p.stdout
     assert "matplotlib" not in p.stderr and "numpy" not in p.stderr.replace("numpydoc", "")
+
+
+@pytest.mark.parametrize("args,pattern", [
+    (["--rpe-delta", "nan"], r"--rpe-delta must be a finite number, got nan"),
+    (["--rpe-delta", "inf", "--rpe-unit", "m"], r"--rpe-delta must be a finite number, got inf"),
+    (["--rpe-delta", "-inf"], r"--rpe-delta must be a finite number, got -inf"),
+    (["--rpe-delta", "0", "--rpe-unit", "m"], r"--rpe-delta must be > 0, got 0"),
+    (["--align-first", "-3"], r"--align-first must be >= 0 \(0: fit on all poses\), got -3"),
+    (["--align-first", "5", "--align", "origin"], r"--align-first applies to --align se3, sim3 and scale"),
+    (["--max-diff", "nan"], r"--max-diff must be a finite number, got nan"),
+    (["--max-diff", "-0.5"], r"--max-diff must be >= 0 s, got -0.5"),
+    (["--offset", "inf"], r"--offset must be a finite number, got inf"),
+    (["--overwrite"], r"--overwrite applies to --plot only"),
+], ids=lambda a: " ".join(a) if isinstance(a, list) else "")
+def test_bad_numeric_options(files, args, pattern):
+    d, _, _ = files
+    code, out, err = run([d / "gt.txt", d / "est.txt", *args])
+    assert code == 2 and out == "", (args, err)
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    import re
+    assert re.search(pattern, err), err
+
+
+def test_plot_onto_an_existing_file_is_refused_before_computing(files, tmp_path):
+    d, _, _ = files
+    target = tmp_path / "notes.txt"
+    target.write_text("mine\n")
+    code, out, err = run([d / "gt.txt", d / "est.txt", "--plot", target])
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    assert "--plot" in err and "exists and is not a directory" in err
+    assert target.read_text() == "mine\n"
+    (tmp_path / "file").write_text("x")
+    code, out, err = run([d / "gt.txt", d / "est.txt", "--plot", tmp_path / "file" / "plots"])
+    assert code == 2 and out == "" and "is not a directory" in err, err
+
+
+def test_plot_keeps_what_it_did_not_write(files, tmp_path):
+    from vo.tools.plots import is_our_plot
+
+    d, _, _ = files
+    plots = tmp_path / "plots"
+    plots.mkdir()
+    (plots / "est_ate.png").write_bytes(b"\x89PNG\r\n\x1a\n someone else's figure")
+    (plots / "other.png").write_bytes(b"keep")
+    code, out, err = run([d / "gt.txt", d / "est.txt", "--plot", plots])
+    assert code == 2 and out == "", err
+    assert "est_ate.png exists and was not written by vogen eval; pass --overwrite" in err
+    assert sorted(p.name for p in plots.iterdir()) == ["est_ate.png", "other.png"]     # nothing written
+    assert (plots / "est_ate.png").read_bytes().endswith(b"someone else's figure")
+    code, out, err = run([d / "gt.txt", d / "est.txt", "--plot", plots, "--overwrite"])
+    assert code == 0 and "ATE trans (m)" in out, err
+    assert is_our_plot(plots / "est_ate.png") and (plots / "other.png").read_bytes() == b"keep"
+    # our own plots are replaced without asking; a plot this run does not make is removed
+    short = tmp_path / "short"
+    short.mkdir()
+    gt = make_gt(60, seed=7)                       # ~60 m: no KITTI segment, no kitti_*.png
+    write_kitti(short / "gt.txt", gt)
+    write_kitti(short / "est.txt", noisy(gt))
+    code, out, err = run([short / "gt.txt", short / "est.txt", "--plot", plots])
+    assert code == 0, err
+    assert sorted(p.name for p in plots.iterdir()) == ["est_ate.png", "est_path_xz.png", "other.png"]
+
+
+def test_plot_write_failure_comes_after_the_results(files, tmp_path, monkeypatch):
+    import errno
+
+    import matplotlib.figure
+
+    d, _, _ = files
+
+    def full_disk(self, *a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", full_disk)
+    code, out, err = run([d / "gt.txt", d / "est.txt", "--plot", tmp_path / "plots"])
+    assert code == 2, err
+    assert "ATE trans (m)" in out and "KITTI drift" in out           # the results were printed first
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert "cannot write plot" in err and "est_path_xz.png: No space left on device" in err
+    assert list((tmp_path / "plots").iterdir()) == []                  # no half-written file
+
+
+def _tum(path, rows):
+    path.write_text("\n".join(" ".join(repr(float(v)) for v in r) for r in rows) + "\n")
+
+
+def test_duplicate_stamps_refused_or_deduped(tmp_path):
+    import re
+
+    gt = make_gt(100, seed=93)
+    from scipy.spatial.transform import Rotation
+    q = Rotation.from_matrix(gt[:, :3, :3]).as_quat()
+    rows = [[k * 0.1 + 3.0, *gt[k, :3, 3], *q[k]] for k in range(100)]
+    est = [list(r) for r in rows]
+    for r in est:
+        r[1] += 0.05 * np.sin(r[0] * 7)
+    dup = est[:30] + [[est[29][0], est[29][1] + 0.7, *est[29][2:]]] + est[30:]   # line 31: t of line 30
+    _tum(tmp_path / "gt.tum", rows)
+    _tum(tmp_path / "dup.tum", dup)
+    _tum(tmp_path / "first.tum", dup[:30] + dup[31:])
+    _tum(tmp_path / "last.tum", dup[:29] + dup[30:])
+    code, out, err = run([tmp_path / "gt.tum", tmp_path / "dup.tum"])
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    assert re.search(r"dup\.tum:31: duplicate timestamp 5\.9 \(as line 30\); pass --dedupe first or "
+                     r"--dedupe last", err), err
+    assert "np." not in err
+    for keep in ("first", "last"):
+        code, out, err = run([tmp_path / "gt.tum", tmp_path / "dup.tum", "--dedupe", keep, "--json"])
+        assert code == 0, err
+        obj = json.loads(out)
+        assert obj["deduplicated"] == {"keep": keep, "reference": 0, "estimate": 1} and obj["poses"] == 100
+        code, out2, err = run([tmp_path / "gt.tum", tmp_path / f"{keep}.tum", "--json"])
+        assert code == 0, err
+        assert obj["ate"] == json.loads(out2)["ate"] and obj["rpe"] == json.loads(out2)["rpe"]
+    code, out, _ = run([tmp_path / "gt.tum", tmp_path / "dup.tum", "--dedupe", "first"])
+    assert "duplicates 0 reference and 1 estimate poses dropped (equal timestamps; kept the first of each)" in out
+    # unsorted stays an error with --dedupe, with a plain number in the message
+    _tum(tmp_path / "unsorted.tum", est[:50] + [est[51], est[50]] + est[52:])
+    code, out, err = run([tmp_path / "gt.tum", tmp_path / "unsorted.tum", "--dedupe", "last"])
+    assert code == 2 and re.search(r"unsorted\.tum:52: timestamps not sorted .* 8\.0$", err.strip()), err
+    assert "np." not in err
+
+
+def test_rpe_delta_longer_than_the_path(tmp_path):
+    """The demo sequence (100 frames, ~58 m) is shorter than README's old `--rpe-delta 100 m`."""
+    gt = make_gt(100, seed=94, speed=6.0)
+    length = float(np.sum(np.linalg.norm(np.diff(gt[:, :3, 3], axis=0), axis=1)))
+    assert 40 < length < 80
+    write_kitti(tmp_path / "gt.txt", gt)
+    write_kitti(tmp_path / "est.txt", noisy(gt, sigma_t=0.01))
+    code, out, err = run([tmp_path / "gt.txt", tmp_path / "est.txt", "--rpe-delta", "100", "--rpe-unit", "m"])
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    import re
+    m = re.search(r"RPE delta 100 m is longer than the estimate path \((\d+\.\d+) m, 100 poses\)", err)
+    assert m and abs(float(m.group(1)) - length) < 0.5, err
+    code, out, err = run([tmp_path / "gt.txt", tmp_path / "est.txt", "--rpe-delta", "100"])
+    assert code == 2 and "RPE delta 100 frames gives no pose pairs: the estimate has 100 poses" in err, err
+    code, out, err = run([tmp_path / "gt.txt", tmp_path / "est.txt", "--rpe-delta", "10", "--rpe-unit", "m",
+                          "--plot", tmp_path / "plots"])
+    assert code == 0 and "(RPE: delta 10 m," in out, err
+    assert "no 100-800 m segment" in out

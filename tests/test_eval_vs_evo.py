@@ -194,3 +194,34 @@ def test_degenerate_alignment_is_an_error():
         evaluate(Trajectory(gt), Trajectory(gt.copy()), align="sim3", kitti=False)
     ev = evaluate(Trajectory(gt), Trajectory(gt.copy()), align="origin", kitti=False)
     assert ev.ate_trans.max < 1e-12
+
+
+@pytest.mark.parametrize("keep", ["first", "last"])
+def test_dedupe_matches_evo_on_the_reduced_trajectory(keep):
+    """--dedupe first|last equals evo on the trajectory an evo user reduces to unique stamps."""
+    rng = np.random.default_rng(51)
+    gt = make_gt(600, seed=52)
+    ref_stamps = np.arange(600) * 0.1 + 100.0
+    idx = np.sort(np.concatenate([np.arange(600), rng.choice(600, 40, replace=False)]))   # 40 repeats
+    est_p = noisy(gt[idx], seed=53)                   # the repeated rows differ in their poses
+    est_stamps = ref_stamps[idx] + 0.002
+    assert np.unique(est_stamps).size == 600 < len(est_stamps)
+    with pytest.raises(EvalError, match="duplicate timestamp"):
+        evaluate(Trajectory(gt, ref_stamps), Trajectory(est_p, est_stamps), kitti=False)
+    ours = evaluate(Trajectory(gt, ref_stamps), Trajectory(est_p, est_stamps), kitti=False, dedupe=keep)
+    assert ours.deduplicated == {"keep": keep, "reference": 0, "estimate": 40}
+
+    est = PoseTrajectory3D(poses_se3=list(est_p), timestamps=est_stamps.copy())
+    if keep == "first":
+        ids = np.unique(est.timestamps, return_index=True)[1]
+    else:
+        ids = np.sort(len(est_stamps) - 1 - np.unique(est.timestamps[::-1], return_index=True)[1])
+    est.reduce_to_ids(ids)
+    assert est.check()[0]
+    r, e = sync.associate_trajectories(PoseTrajectory3D(poses_se3=list(gt), timestamps=ref_stamps), est,
+                                       max_diff=0.01)
+    theirs = evo_run(r.poses_se3, e.poses_se3)
+    assert ours.poses == len(r.timestamps) == 600
+    assert_stats_equal(ours.ate_trans, theirs["ape_t"], "deduped ape")
+    assert_stats_equal(ours.ate_rot, theirs["ape_r"], "deduped ape angle")
+    assert_stats_equal(ours.rpe_trans, theirs["rpe_t"], "deduped rpe")

@@ -254,7 +254,7 @@ def _train(town, out, steps, seed=0, resume=False, model="ffc", stop_at=None):
 def _weights(path):
     import torch
 
-    return torch.load(path, map_location="cpu", weights_only=False)["model"]
+    return torch.load(path, map_location="cpu", weights_only=True)["model"]
 
 
 def test_training_seeded_resumable_and_reloadable(town, tmp_path):

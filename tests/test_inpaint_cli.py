@@ -162,11 +162,65 @@ def test_bad_inputs(data, ckpt, tmp_path):
     shutil.copytree(data, d)
     cv2.imwrite(str(d / "sequences" / "00" / "mask_2" / "000002.png"), np.zeros((50, 60), np.uint8))
     _one_line_exit2(["inpaint", "--data", d, "--sequence", "00", "--method", "telea", "--quiet"],
+                    "mask_2/000002.png: sha256 differs from vogen.yaml")
+    from generator.writer import sha256_file
+
+    meta = yaml.safe_load((d / "sequences" / "00" / "vogen.yaml").read_text())     # a mask file of its own
+    meta["sha256"]["mask_2/000002.png"] = sha256_file(d / "sequences" / "00" / "mask_2" / "000002.png")
+    (d / "sequences" / "00" / "vogen.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+    _one_line_exit2(["inpaint", "--data", d, "--sequence", "00", "--method", "telea", "--quiet"],
                     "frame 2: mask is 60x50 but image_2 is 310x94")
     assert not (d / "sequences" / "00" / ".inpainted_2.partial").exists()
     # reproject without depth
     shutil.rmtree(d / "sequences" / "00" / "depth_2")
     _one_line_exit2(["inpaint", "--data", d, "--sequence", "00", "--method", "reproject"], "needs depth_2")
+
+
+def test_corrupted_source_is_refused_and_timing_leaves_the_description(data, tmp_path):
+    d = tmp_path / "d"
+    shutil.copytree(data, d)
+    seq = d / "sequences" / "00"
+    code, out, err = vogen(["inpaint", "--data", d, "--sequence", "00", "--method", "telea", "--quiet"])
+    assert code == 0, err
+    meta = yaml.safe_load((seq / "vogen.yaml").read_text())
+    assert "seconds" not in meta["inpainting"]
+    assert list(meta)[-1] == "timing" and meta["timing"]["inpainting_seconds"] >= 0
+    # the same run again: vogen.yaml differs only under timing
+    code, out, err = vogen(["inpaint", "--data", d, "--sequence", "00", "--method", "telea", "--quiet"])
+    assert code == 0, err
+    again = yaml.safe_load((seq / "vogen.yaml").read_text())
+    assert {k: v for k, v in again.items() if k != "timing"} == {k: v for k, v in meta.items() if k != "timing"}
+    # corrupted inputs: one flipped byte in a frame (image_2; depth_2 for reproject), a missing mask
+    def flip(p):
+        b = bytearray(p.read_bytes())
+        b[-20] ^= 0xFF
+        p.write_bytes(bytes(b))
+
+    def files():
+        return {q: q.read_bytes() for q in d.rglob("*") if q.is_file()}
+
+    telea = ["inpaint", "--data", d, "--sequence", "00", "--method", "telea", "--quiet"]
+    reproject = ["inpaint", "--data", d, "--sequence", "00", "--method", "reproject", "--quiet"]
+    for rel, args in (("image_2/000001.png", telea), ("mask_2/000002.png", telea),
+                      ("depth_2/000003.png", reproject)):
+        p = seq / rel
+        good = p.read_bytes()
+        flip(p)
+        before = files()
+        msg = _one_line_exit2(args, "sha256 differs from vogen.yaml")
+        assert str(p) in msg and files() == before                          # nothing written
+        p.write_bytes(good)
+    p = seq / "mask_2" / "000004.png"
+    good = p.read_bytes()
+    p.unlink()
+    msg = _one_line_exit2(telea, "listed in vogen.yaml but missing")
+    assert str(p) in msg
+    p.write_bytes(good)
+    # the poses file lives outside the sequence folder and is verified too (for the geometric methods)
+    with open(d / "poses" / "00.txt", "a") as f:
+        f.write("\n")
+    _one_line_exit2(reproject, "poses/00.txt: sha256 differs")
+    assert vogen(telea)[0] == 0                 # telea reads no poses
 
 
 def test_help_lists_commands_and_stays_light():

@@ -223,6 +223,14 @@ def test_missing_osmesa_says_how_to_install(tmp_path, monkeypatch):
     assert_clean_failure(code, text, tmp_path, "apt-get install -y libosmesa6")
 
 
+def test_too_old_pyopengl_says_the_exact_fix(tmp_path, monkeypatch):
+    from OpenGL import osmesa
+
+    monkeypatch.delattr(osmesa, "OSMesaCreateContextAttribs")   # as in pyrender's pinned PyOpenGL 3.1.0
+    code, text = run_cli(["render", "--frames", "1", *SMALL, "--out", str(tmp_path)])
+    assert_clean_failure(code, text, tmp_path, "-m pip install PyOpenGL==3.1.10")
+
+
 def test_failure_mid_render_leaves_nothing_that_looks_complete(tmp_path, monkeypatch):
     from generator import render as render_mod
 
@@ -238,8 +246,8 @@ def test_failure_mid_render_leaves_nothing_that_looks_complete(tmp_path, monkeyp
     monkeypatch.setattr(render_mod.Renderer, "render_frame", failing)
     code, text = run_cli(["render", "--frames", "5", *SMALL, "--out", str(tmp_path)])
     assert code == 2 and "interrupted" in text
-    assert list((tmp_path / "sequences").iterdir()) == []
-    assert not (tmp_path / "poses").exists() or list((tmp_path / "poses").iterdir()) == []
+    assert not (tmp_path / "sequences").exists()      # made for this render, empty: removed
+    assert not (tmp_path / "poses").exists()
 
 
 def test_help_is_light():

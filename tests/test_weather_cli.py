@@ -174,3 +174,58 @@ def test_source_without_depth_or_sequence(clean, tmp_path):
     assert_clean_failure(code, text, out, "no depth")
     code, text = run_cli(["weather", clean, "--sequence", "07", "--weather", "fog", "--out", out])
     assert_clean_failure(code, text, out, "no complete vogen sequence 07")
+
+
+def test_preview_never_overwrites_what_is_not_a_preview(clean, tmp_path):
+    frame = clean / "sequences/00/image_2/000001.png"
+    before = frame.read_bytes()
+    code, text = run_cli(["preview", clean, "--sequence", "00", "--frames", "2", "--no-video", "--out", frame])
+    assert code == 2 and "is not a vogen preview" in text and frame.read_bytes() == before
+    out = tmp_path / "m.png"
+    assert run_cli(["preview", clean, "--frames", "2", "--no-video", "--out", out])[0] == 0
+    first = out.read_bytes()
+    assert run_cli(["preview", clean, "--frames", "3", "--no-video", "--out", out])[0] == 0   # ours: replaced
+    assert out.read_bytes() != first and read(out).shape[0] == 3 * 94
+
+
+def test_weather_refuses_a_corrupted_source(clean, tmp_path):
+    import shutil
+
+    src = tmp_path / "src"
+    shutil.copytree(clean, src)
+    depth = src / "sequences/00/depth_2/000002.png"
+    img = read(depth)
+    img[0, 0] ^= 1
+    cv2.imwrite(str(depth), img)
+    code, text = run_cli(["weather", src, "--weather", "fog", "--density", 50, "--out", tmp_path / "o"])
+    assert_clean_failure(code, text, tmp_path / "o", "source is damaged")
+    assert "depth_2/000002.png: sha256 differs" in text
+
+
+def test_a_full_disk_during_render_is_one_line_and_leaves_nothing(tmp_path, monkeypatch):
+    import errno
+
+    from generator import writer
+
+    def full(self, rel, data):
+        raise OSError(errno.ENOSPC, "No space left on device", str(self.stage / rel))
+
+    monkeypatch.setattr(writer.SequenceWriter, "_write_bytes", full)
+    out = tmp_path / "o"
+    code, text = run_cli(["render", *SMALL, "--frames", "2", "--no-preview", "--quiet", "--out", out])
+    assert_clean_failure(code, text, out, "No space left on device")
+    assert not out.exists()     # the folders made for this render are gone with it
+
+
+def test_vogen_yaml_records_what_made_the_data(clean):
+    meta = yaml.safe_load((clean / "sequences/00/vogen.yaml").read_text())
+    prov = meta["provenance"]
+    import mujoco
+
+    assert prov["mujoco"] == mujoco.__version__ and prov["numpy"] == np.__version__
+    assert {"vogen", "python", "pyrender", "pyopengl", "opencv", "numba"} <= set(prov)
+    assert "llvmpipe" in prov["gl_renderer"] or "Mesa" in prov["gl_renderer"]
+    # derived floats are written with 12 significant digits (no last-ulp noise in the file)
+    body = meta["simulation"]["body_frame"]
+    for x in [*body["origin_in_chassis_m"], body["rest_height_of_chassis_cg_m"], *meta["up_in_pose_frame"]]:
+        assert x == 0.0 or x == float(f"{x:.12g}")

@@ -21,6 +21,56 @@ def sha256_file(path: str | Path) -> str:
     return h.hexdigest()
 
 
+# vogen.yaml: derived floats are written with this many significant digits, and magnitudes below
+# METADATA_ZERO as 0, so last-ulp noise of a dependency (MuJoCo's solver, numpy's summation order)
+# never reaches the file. 12 digits keep every value well inside the regression tolerance (1e-9).
+METADATA_DIGITS = 12
+METADATA_ZERO = 1e-12
+
+
+def round_metadata(obj):
+    """A copy of `obj` (nested dicts, lists, tuples) with every float rounded for vogen.yaml:
+    METADATA_DIGITS significant digits, |x| < METADATA_ZERO as 0.0; numpy scalars become Python
+    numbers, tuples lists. Idempotent: rounding a rounded value changes nothing."""
+    if isinstance(obj, dict):
+        return {k: round_metadata(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [round_metadata(v) for v in obj]
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        if not np.isfinite(x):
+            return x
+        if abs(x) < METADATA_ZERO:
+            return 0.0
+        return float(f"{x:.{METADATA_DIGITS}g}")
+    return obj
+
+
+def dump_metadata(meta: dict) -> str:
+    """vogen.yaml's text: keys in insertion order, floats rounded by `round_metadata`."""
+    import yaml
+
+    return yaml.safe_dump(round_metadata(meta), sort_keys=False, default_flow_style=None, width=100)
+
+
+def verify_hashes(seq_dir: str | Path, hashes: dict) -> list[str]:
+    """Problems (one line each; empty = all good) of a sequence's files against vogen.yaml's sha256
+    list; paths starting with `..` (the poses file) are relative to the sequence folder."""
+    seq_dir = Path(seq_dir)
+    problems = []
+    for rel, digest in hashes.items():
+        p = (seq_dir / rel).resolve() if str(rel).startswith("..") else seq_dir / rel
+        if not p.is_file():
+            problems.append(f"{p}: listed in vogen.yaml but missing")
+        elif sha256_file(p) != digest:
+            problems.append(f"{p}: sha256 differs from vogen.yaml (file changed)")
+    return problems
+
+
 class KittiFormatError(ValueError):
     """A KITTI file is malformed; the message names the file, the line and the problem."""
 

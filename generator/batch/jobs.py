@@ -130,10 +130,13 @@ def _weather_api():
         os.symlink((src_root / "poses" / f"{src_seq}.txt").resolve(), view_root / "poses" / f"{v.sequence}.txt")
         meta["sequence"] = v.sequence
         meta["poses_file"] = f"../../poses/{v.sequence}.txt"
+        # the view's poses file has the new number: its hash entry follows (weather verifies them all)
+        meta["sha256"] = {(meta["poses_file"] if rel.startswith("..") else rel): digest
+                          for rel, digest in meta["sha256"].items()}
         (view / "vogen.yaml").write_text(yaml.safe_dump(meta, sort_keys=False), encoding="utf-8")
         spec = build_spec(v.weather, v.density, seed=job.seed)
         try:
-            return weather_sequence(str(view_root), v.sequence, str(out), True, spec)
+            return weather_sequence(str(view_root), v.sequence, str(out), True, spec, inside_batch=True)
         finally:
             shutil.rmtree(view_root, ignore_errors=True)
 
@@ -194,7 +197,7 @@ def _render(job: Job, v: Variant, out: Path, sequence: str | None = None, weathe
     if sequence is not None:
         kw["sequence"] = sequence
     # progress=True only feeds the frame hook (the pipeline's own bar is replaced by it).
-    kw.update(out_dir=str(out), overwrite=True, progress=hooked)
+    kw.update(out_dir=str(out), overwrite=True, progress=hooked, inside_batch=True)
     return render_sequence(RenderOptions(**kw))
 
 

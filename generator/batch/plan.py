@@ -28,6 +28,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,8 +39,9 @@ AXES = ("presets", "seeds", "frames", "traffic", "weather")
 BATCH_KEYS = ("first_sequence", "sequences", "split", "retries", "resources")
 # RenderOptions fields a plan may not set as fixed options (the batch owns them).
 _MANAGED = {"preset", "seed", "frames", "traffic", "weather", "density", "sequence", "out_dir",
-            "overwrite", "progress", "stage_times", "weather_options"}
+            "overwrite", "progress", "stage_times", "weather_options", "inside_batch"}
 MAX_SEQUENCE = 9999  # `--sequence` is 2 to 4 digits
+MAX_SEED = 2 ** 32 - 1  # the random streams use 32 bits of a seed (scenes.rng)
 MAX_JOBS = 10000
 
 
@@ -188,8 +190,9 @@ def _seeds(src: str, value) -> list[int]:
             bad = f"unknown key {unknown[0]!r}" if unknown else "needs both 'from' and 'to'"
             raise UserError(f"{_where(src, 'seeds')}: a range is {{from: A, to: B}} (inclusive); {bad}")
         a, b = value["from"], value["to"]
-        if not (_is_int(a) and _is_int(b)) or a < 0 or b < 0:
-            raise UserError(f"{_where(src, 'seeds')}: from/to must be integers >= 0, got {a!r}..{b!r}")
+        if not (_is_int(a) and _is_int(b)) or not (0 <= a <= MAX_SEED and 0 <= b <= MAX_SEED):
+            raise UserError(f"{_where(src, 'seeds')}: from/to must be integers within 0..{MAX_SEED}, "
+                            f"got {a!r}..{b!r}")
         if b < a:
             raise UserError(f"{_where(src, 'seeds')}: empty range {a}..{b}, so the plan expands to no "
                             f"sequence")
@@ -199,8 +202,8 @@ def _seeds(src: str, value) -> list[int]:
         return list(range(a, b + 1))
     items = _as_list(src, "seeds", value, "a list such as [1, 2] or a range {from: 1, to: 10}")
     for s in items:
-        if not _is_int(s) or s < 0:
-            raise UserError(f"{_where(src, 'seeds')}: {s!r} is not an integer >= 0")
+        if not _is_int(s) or not 0 <= s <= MAX_SEED:
+            raise UserError(f"{_where(src, 'seeds')}: {s!r} is not an integer within 0..{MAX_SEED}")
     _no_duplicates(src, "seeds", items)
     return items
 
@@ -313,7 +316,7 @@ def _sequence_numbers(src: str, raw: dict, count: int) -> list[str]:
         for s in seqs:
             if _is_int(s) and 0 <= s <= MAX_SEQUENCE:
                 s = f"{s:02d}"
-            if not isinstance(s, str) or not re.fullmatch(r"\d{2,4}", s):
+            if not isinstance(s, str) or not re.fullmatch(r"[0-9]{2,4}", s):  # ASCII digits only
                 raise UserError(f"{_where(src, 'sequences')}: {s!r} is not a sequence number (2 to 4 digits)")
             out.append(s)
         seen = {}
@@ -356,6 +359,8 @@ def _fixed_options(src: str, raw: dict, known: dict) -> dict:
         if not ok:
             kind = type(default).__name__ if default is not None else "number"
             raise UserError(f"{_where(src, key)}: {value!r} is not a valid {kind}")
+        if _is_num(value) and not math.isfinite(value):
+            raise UserError(f"{_where(src, key)}: {value!r} is not a finite number")
         opts[key] = value
     return opts
 
@@ -377,10 +382,14 @@ def _resolve_preset_files(presets: list[str], base: Path | None) -> list[str]:
 
 
 def load_plan_text(text: str, source: str = "plan", base: Path | None = None) -> Plan:
+    """A plan from its YAML text. Numbers such as `1e9` or `1.0e9` (strings under YAML 1.1) are
+    numbers here (generator.yamlio.safe_load)."""
     import yaml
 
+    from generator.yamlio import safe_load
+
     try:
-        raw = yaml.safe_load(text)
+        raw = safe_load(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -414,8 +423,8 @@ def load_plan_text(text: str, source: str = "plan", base: Path | None = None) ->
     for k, v in resources.items():
         if k not in ("num_cpus", "memory_gb"):
             raise UserError(f"{_where(source, 'resources')}: unknown key {k!r} (valid: num_cpus, memory_gb)")
-        if not _is_num(v) or v <= 0:
-            raise UserError(f"{_where(source, f'resources.{k}')}: {v!r} is not a number > 0")
+        if not _is_num(v) or not 0 < v < math.inf:
+            raise UserError(f"{_where(source, f'resources.{k}')}: {v!r} is not a finite number > 0")
     resources = {"num_cpus": 1, **resources}
 
     combos = [(p, s, f, t) for p in presets for s in seeds for f in frames for t in traffic]
@@ -435,11 +444,10 @@ def load_plan_text(text: str, source: str = "plan", base: Path | None = None) ->
 
 
 def load_plan(path: str | Path) -> Plan:
+    """A plan file: a regular file of at most 1 MiB (generator.yamlio.read_small_text)."""
+    from generator.yamlio import read_small_text
+
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"plan {p} does not exist") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise UserError(f"cannot read plan {p}: {getattr(e, 'strerror', None) or e}") from None
-    return load_plan_text(text, str(p), p.parent)
+    if not p.exists() and not p.is_symlink():
+        raise UserError(f"plan {p} does not exist")
+    return load_plan_text(read_small_text(p, f"plan {p}"), str(p), p.parent)

@@ -46,8 +46,9 @@ class BatchFailed(Exception):
 # ----------------------------------------------------------------------------- validation
 
 def validate_plan(plan: Plan) -> None:
-    """Everything a job will ask of the renderer, checked up front (nothing is started on failure)."""
-    from generator.pipeline import RenderOptions, validate
+    """Everything a job will ask of the renderer, checked up front (nothing is started on failure):
+    the options, the presets and the simulation's parameters and step budget (pipeline.resolve_inputs)."""
+    from generator.pipeline import RenderOptions, resolve_inputs
     from scenes.presets import PresetError, load_preset
 
     if not plan.traffic_supported and any(j.traffic is not None for j in plan.jobs):
@@ -71,7 +72,7 @@ def validate_plan(plan: Plan) -> None:
             except TypeError as e:
                 raise UserError(f"{plan.source}: {e}") from None
             try:
-                validate(o)
+                resolve_inputs(o, check_gl=False)
             except UserError as e:
                 raise UserError(f"{plan.source}: {job.label()}, weather {v.weather}: {e}") from None
 
@@ -190,7 +191,9 @@ class _Lock:
     """An exclusive lock on DIR (one batch per output folder at a time)."""
 
     def __init__(self, out: Path):
-        self.path = out / ".vogen-batch.lock"
+        from generator.writer import BATCH_LOCK
+
+        self.path = out / BATCH_LOCK
         self.fd = None
 
     def __enter__(self):
@@ -228,6 +231,10 @@ class Progress:
 
     def __init__(self, plan: Plan, states: dict, enabled: bool):
         from tqdm import tqdm
+
+        from generator.progress import bars_enabled
+
+        enabled = bars_enabled(enabled)   # --no-progress / --quiet, or TQDM_DISABLE
 
         self.total_jobs = len(plan.jobs)
         frames = {v.sequence: j.frames for j, v in plan.variants}

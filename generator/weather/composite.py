@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -45,8 +46,8 @@ def read_png(path: Path) -> np.ndarray:
 def load_source(src: str, sequence: str) -> dict:
     root = Path(src)
     seq = root / "sequences" / sequence
-    if not re.fullmatch(r"\d{2,4}", sequence or ""):
-        raise UserError(f"--sequence must be 2 to 4 digits (KITTI style, e.g. 00), got {sequence!r}")
+    if not re.fullmatch(r"[0-9]{2,4}", sequence or ""):  # ASCII digits only (\d matches any script's)
+        raise UserError(f"--sequence must be 2 to 4 ASCII digits 0-9 (KITTI style, e.g. 00), got {sequence!r}")
     meta_path = seq / "vogen.yaml"
     if not meta_path.is_file():
         raise UserError(f"{src} has no complete vogen sequence {sequence} (no {meta_path})")
@@ -71,7 +72,9 @@ def load_source(src: str, sequence: str) -> dict:
             "clean": clean, "preview": (seq / "preview.png").is_file()}
 
 
-def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spec) -> Path:
+def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spec,
+                     inside_batch: bool = False, progress: bool = False) -> Path:
+    """`progress`: a bar on stderr (`vogen weather` without --quiet; TQDM_DISABLE silences it)."""
     from generator.pipeline import prepare_output
     from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
     from generator.weather.sequence import SequenceWeather
@@ -82,6 +85,11 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
     if Path(out_dir).resolve() == s["root"].resolve():
         raise UserError("--out must differ from SRC (the source sequence is read while DST is written)")
     meta_src = s["meta"]
+    # A corrupted source would be composited into an output whose own hashes are all fine.
+    bad = kitti.verify_hashes(s["seq"], dict(meta_src.get("sha256") or {}))
+    if bad:
+        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+        raise UserError(f"source is damaged: {bad[0]}{more}; re-render it or run vogen check {src}")
     if spec.seed is None:
         spec.seed = int(meta_src.get("seed", 0))
     try:
@@ -92,7 +100,8 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
         raise UserError(f"{s['seq']}: {e}") from None
     if len(poses) != s["frames"]:
         raise UserError(f"{s['seq']}: {len(poses)} poses for {s['frames']} frames")
-    root = prepare_output(SimpleNamespace(out_dir=out_dir, sequence=sequence, overwrite=overwrite))
+    root = prepare_output(SimpleNamespace(out_dir=out_dir, sequence=sequence, overwrite=overwrite,
+                                          inside_batch=inside_batch))
     sky = (meta_src.get("scene") or {}).get("sky_color", [168, 196, 226])
     wx = SequenceWeather(spec, s["camera"], poses, float(meta_src["fps"]), sky,
                          meta_src.get("up_in_pose_frame", [0.0, -1.0, 0.0]), s["stereo"])
@@ -110,6 +119,12 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
             except OSError as e:
                 raise UserError(f"{seq / rel}: {e.strerror or e}") from None
             writer.write_file(rel, data)
+        from tqdm import tqdm
+
+        from generator.progress import bars_enabled
+
+        bar = tqdm(total=n, desc=f"weather {spec.text}", unit="frame", disable=not bars_enabled(progress),
+                   file=sys.stderr, dynamic_ncols=True)
         for k in range(n):
             name = f"{k:06d}.png"
             frame = {"rgb": read_png(seq / s["clean"][0] / name),
@@ -122,6 +137,8 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
             if k in preview_at:
                 frame["instance"] = read_png(seq / "instance_2" / name)
                 rows.append(preview_row(frame))
+            bar.update(1)
+        bar.close()
         writer.flush()
         if rows:
             writer.write_file("preview.png", encode_png_rgb(mosaic(rows)))
@@ -133,11 +150,11 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
         raise
 
 
-def weather_cli(src, sequence, out_dir, overwrite, **opts) -> None:
+def weather_cli(src, sequence, out_dir, overwrite, quiet=False, **opts) -> None:
     import click
 
     spec = build_spec(**opts)
-    out = weather_sequence(src, sequence, out_dir, overwrite, spec)
+    out = weather_sequence(src, sequence, out_dir, overwrite, spec, progress=not quiet)
     click.echo(f"wrote {spec.text} over {src} sequence {sequence} to {out}")
 
 
@@ -152,6 +169,10 @@ def build_spec(weather="clear", density=0.0, visibility_m=None, rain_mm_h=None, 
             "fog_height_falloff": fog_height_falloff,
             "wind_mps": parse_triplet(wind_mps, 2, "--wind-mps")}
     spec = parse_weather(weather, density, **over)
+    if weather_seed is not None and (isinstance(weather_seed, bool) or not isinstance(weather_seed, int)
+                                     or not 0 <= weather_seed <= 2 ** 32 - 1):
+        # the streams use 32 bits of a seed (scenes.rng): larger or negative ones would alias others
+        raise UserError(f"--weather-seed must be an integer within 0..{2 ** 32 - 1}, got {weather_seed!r}")
     spec.seed = weather_seed if weather_seed is not None else seed
     for v in (visibility_m, rain_mm_h, exposure_ms):
         if v is not None and not math.isfinite(v):

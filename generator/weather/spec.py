@@ -14,6 +14,7 @@ Density scales (s in 0..100, 0 = effect off; log-spaced in physical units):
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 from generator.errors import UserError
@@ -81,9 +82,13 @@ def parse_weather(text: str, density: float = 0.0, **overrides) -> WeatherSpec:
     """Parse the --weather string; raises UserError with one clear line."""
     if density is None:
         density = 0.0
-    if not 0 <= density <= 100:
-        raise UserError(f"--density must be within 0..100, got {density:g}")
-    raw = (text or "clear").strip().lower()
+    if isinstance(density, bool) or not isinstance(density, numbers.Real) or not 0 <= density <= 100:
+        raise UserError(f"--density must be a number within 0..100, got {density!r}")
+    if text is None:
+        text = "clear"
+    if not isinstance(text, str) or not text.strip():
+        raise UserError(f"--weather {text!r}: empty; give a kind ({', '.join(KINDS)}), e.g. fog or fog:30,rain:60")
+    raw = text.strip().lower()
     items = [p.strip() for p in raw.replace(",", "+").split("+")]
     effects: dict = {}
     for item in items:
@@ -101,7 +106,7 @@ def parse_weather(text: str, density: float = 0.0, **overrides) -> WeatherSpec:
                 d = float(num)
             except ValueError:
                 raise UserError(f"--weather {text!r}: density of {kind} is not a number: {num!r}") from None
-            if not 0 <= d <= 100:
+            if not 0 <= d <= 100:  # NaN fails this too
                 raise UserError(f"--weather {text!r}: density of {kind} must be within 0..100, got {d:g}")
         else:
             d = float(density)
@@ -131,19 +136,20 @@ def parse_weather(text: str, density: float = 0.0, **overrides) -> WeatherSpec:
 
 
 def _check_overrides(spec: WeatherSpec, effects: dict) -> None:
+    # Every comparison below is written so that NaN fails it (NaN compares false with everything).
     if spec.visibility_m is not None and not (0 < spec.visibility_m < 1e7):
         raise UserError(f"--visibility-m must be > 0 m, got {spec.visibility_m:g}")
     if spec.rain_mm_h is not None and not (0 < spec.rain_mm_h <= 500):
         raise UserError(f"--rain-mm-h must be within (0, 500], got {spec.rain_mm_h:g}")
     if spec.exposure_s is not None and not (0 < spec.exposure_s <= 1.0):
         raise UserError(f"--exposure-ms must be within (0, 1000], got {spec.exposure_s * 1e3:g}")
-    if spec.fog_height_falloff < 0 or spec.fog_height_falloff > 10:
+    if not 0 <= spec.fog_height_falloff <= 10:
         raise UserError(f"--fog-height-falloff must be within 0..10 1/m, got {spec.fog_height_falloff:g}")
     if spec.airlight_srgb is not None:
         a = spec.airlight_srgb
         if len(a) != 3 or any(not 0 <= float(c) <= 255 for c in a):
             raise UserError(f"--airlight must be R,G,B with values 0..255, got {a}")
-    if any(abs(w) > 60 for w in spec.wind_mps):
+    if not all(abs(w) <= 60 for w in spec.wind_mps):
         raise UserError(f"--wind-mps components must be within -60..60 m/s, got {spec.wind_mps}")
 
 

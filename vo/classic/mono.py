@@ -95,8 +95,8 @@ def run_classic_vo(frames, K: np.ndarray, opts: ClassicOptions | None = None,
         raise VOError(f"--scale {opts.scale!r}: expected height or gt")
     if opts.scale == "gt" and gt_poses is None:
         raise VOError("--scale gt (oracle) needs the ground-truth poses DATA/poses/NN.txt")
-    if not opts.camera_height > 0:
-        raise VOError(f"--camera-height {opts.camera_height}: must be > 0")
+    if not (np.isfinite(opts.camera_height) and opts.camera_height > 0):
+        raise VOError(f"--camera-height {opts.camera_height:g}: must be a finite number > 0")
 
     def load(f):
         if isinstance(f, np.ndarray):

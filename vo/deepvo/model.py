@@ -126,12 +126,10 @@ def load_flownet(model: DeepVO, path: str) -> int:
     """Copy conv weights from a local FlowNetS checkpoint (ClementPinard layout: conv1.0.weight,
     conv1.1.* for BN ...). Every DeepVO conv key must be present with the same shape; returns the
     number of tensors copied. Nothing is downloaded."""
+    from vo.checkpoint_io import load_plain
     from vo.deepvo.errors import VOError
 
-    try:
-        ck = torch.load(path, map_location="cpu", weights_only=False)
-    except Exception as e:  # noqa: BLE001 - any unreadable file is a user error
-        raise VOError(f"--flownet {path}: cannot load ({type(e).__name__}: {e})".splitlines()[0]) from None
+    ck = load_plain(path, VOError, "--flownet")     # weights only: a file that would run code is refused
     sd = ck.get("state_dict", ck) if isinstance(ck, dict) else None
     if not isinstance(sd, dict):
         raise VOError(f"--flownet {path}: not a state dict")

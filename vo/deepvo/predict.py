@@ -8,7 +8,6 @@ mingyuyng/DeepVO test mode). Poses: T_0 = I, T_k = T_{k-1} exp(pred_k) (vo.deepv
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -59,10 +58,14 @@ def predict_sequence(ckpt_path, data, sequence: str, out: str | None, images: st
     from vo.deepvo.data import load_sequence
     from vo.deepvo.geometry import integrate
     from vo.deepvo.train import build_model_from_checkpoint, load_checkpoint, resolve_device
-    from vo.kitti import write_poses
+    from vo.tools.vo_common import write_poses_atomic
 
+    if threads < 1:
+        raise VOError(f"--threads {threads}: must be >= 1")
+    if window is not None and window < 2:
+        raise VOError(f"--window {window}: must be >= 2")
     dev = resolve_device(device)
-    torch.set_num_threads(max(1, threads))
+    torch.set_num_threads(threads)
     ck = load_checkpoint(ckpt_path)
     model = build_model_from_checkpoint(ck, ckpt_path).to(dev)
     cfg = model.cfg
@@ -74,7 +77,6 @@ def predict_sequence(ckpt_path, data, sequence: str, out: str | None, images: st
     secs = time.perf_counter() - t0
     poses = integrate(rel)
     if out:
-        Path(out).parent.mkdir(parents=True, exist_ok=True)
-        write_poses(out, poses)
+        write_poses_atomic(out, poses)          # temp file + rename: a failure keeps the old file
     return {"poses": poses, "relative": rel, "seconds": secs, "pairs_per_s": len(rel) / max(secs, 1e-9),
             "frames": len(seq), "images": images}

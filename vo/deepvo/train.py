@@ -26,9 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
+from vo.checkpoint_io import plain, save_atomic
 from vo.deepvo.errors import VOError
 
 CKPT_VERSION = 1
+# what a resume takes from the run when the command line does not say (besides run_config)
+RESUMED_OPTIONS = ("epochs", "threads", "budget_clock")
 
 
 @dataclass
@@ -71,7 +74,44 @@ class TrainOptions:
             d.pop(k)
         d["img_size"] = list(self.img_size)
         d["seq_len"] = list(self.seq_len)
-        return d
+        return plain(d)
+
+    def saved_options(self) -> dict:
+        """run_config plus the options a `--resume` reuses when they are not given again."""
+        return plain({**self.run_config(), **{k: getattr(self, k) for k in RESUMED_OPTIONS}})
+
+    def validate(self) -> None:
+        """Refuse options that would train nothing sensible (NaN/inf, negative rates, ...)."""
+        def finite(name, v, lo=None, lo_open=False, hi=None):
+            try:
+                x = float(v)
+            except (TypeError, ValueError):
+                raise VOError(f"{name} {v!r}: not a number") from None
+            if not math.isfinite(x):
+                raise VOError(f"{name} {x:g}: must be a finite number")
+            if lo is not None and (x <= lo if lo_open else x < lo):
+                raise VOError(f"{name} {x:g}: must be {'>' if lo_open else '>='} {lo:g}")
+            if hi is not None and x > hi:
+                raise VOError(f"{name} {x:g}: must be <= {hi:g}")
+
+        finite("--lr", self.lr, 0.0, lo_open=True)
+        finite("--weight-decay", self.weight_decay, 0.0)
+        finite("--rot-weight", self.rot_weight, 0.0)
+        finite("--channels-scale", self.channels_scale, 0.0, lo_open=True, hi=8.0)
+        finite("conv_dropout", self.conv_dropout, 0.0, hi=1.0)
+        finite("rnn_dropout_out", self.rnn_dropout_out, 0.0, hi=1.0)
+        if self.time_budget_s is not None:
+            finite("--time-budget", self.time_budget_s / 60.0, 0.0, lo_open=True)
+        if self.wall_limit_s is not None:
+            finite("wall_limit_s", self.wall_limit_s, 0.0, lo_open=True)
+        for name, v in (("--epochs", self.epochs), ("--hidden", self.hidden), ("--batch-size", self.batch_size),
+                        ("--threads", self.threads)):
+            if v < 1:
+                raise VOError(f"{name} {v}: must be >= 1")
+        if self.seed < 0:
+            raise VOError(f"--seed {self.seed}: must be >= 0")
+        if not self.sequences:
+            raise VOError("--sequences: no training sequence given")
 
 
 def resolve_device(name: str):
@@ -128,16 +168,15 @@ def setup_determinism(seed: int, threads: int):
         torch.backends.cudnn.deterministic = True
 
 
-def load_checkpoint(path, map_location="cpu") -> dict:
-    import torch
+def load_checkpoint(path, map_location="cpu", mmap: bool = False) -> dict:
+    """A DeepVO checkpoint, loaded weights-only: a file that needs more than tensors and plain values
+    (it could run code) is refused with a VOError naming it."""
+    from vo.checkpoint_io import load_plain
 
     path = Path(path)
     if not path.is_file():
         raise VOError(f"checkpoint {path}: no such file")
-    try:
-        ck = torch.load(path, map_location=map_location, weights_only=False)
-    except Exception as e:  # noqa: BLE001
-        raise VOError(f"checkpoint {path}: cannot load ({type(e).__name__})") from None
+    ck = load_plain(path, VOError, "checkpoint", map_location=map_location, mmap=mmap)
     if not isinstance(ck, dict) or ck.get("kind") != "vogen-deepvo" or "model" not in ck:
         raise VOError(f"checkpoint {path}: not a vogen DeepVO checkpoint")
     return ck
@@ -184,8 +223,7 @@ def train(o: TrainOptions) -> dict:
     from vo.deepvo.data import WindowDataset, image_stats, index_batches, load_sequence, make_windows
     from vo.deepvo.model import DeepVO, count_parameters, load_flownet
 
-    if o.epochs < 1:
-        raise VOError(f"--epochs {o.epochs}: must be >= 1")
+    o.validate()
     lo, hi = o.seq_len
     if not (2 <= lo <= hi):
         raise VOError(f"--seq-len {lo},{hi}: need 2 <= min <= max")
@@ -204,6 +242,9 @@ def train(o: TrainOptions) -> dict:
             diff = [k for k in o.run_config() if ck["run_config"].get(k) != o.run_config()[k]]
             raise VOError(f"--resume: {last} was trained with another configuration ({', '.join(diff)} differ)")
         start_epoch = ck["epoch"] + 1
+        if start_epoch > o.epochs:
+            raise VOError(f"--resume: {last} already holds epoch {ck['epoch']} of --epochs {o.epochs} "
+                          f"(pass a larger --epochs to train on)")
         history = ck["history"]
         best = ck["best_val"]
     elif (out / "last.pt").exists():
@@ -238,8 +279,9 @@ def train(o: TrainOptions) -> dict:
         opt.load_state_dict(ck["optimizer"])
         torch.set_rng_state(ck["torch_rng"])
     out.mkdir(parents=True, exist_ok=True)
-    cfg_path.write_text(json.dumps({"run": o.run_config(), "model": mcfg.as_dict(),
-                                    "params": count_parameters(model)}, indent=2) + "\n")
+    _write_text_atomic(cfg_path, json.dumps({"run": o.run_config(), "model": mcfg.as_dict(),
+                                             "params": count_parameters(model),
+                                             "options": o.saved_options()}, indent=2) + "\n")
 
     tr_lengths = [len(q) for q in train_seqs]
     val_ds = WindowDataset(val_seqs, make_windows([len(q) for q in val_seqs], (hi, hi), None, overlap=1))
@@ -301,15 +343,17 @@ def train(o: TrainOptions) -> dict:
         with open(csv_path, "a", newline="") as f:
             csv.writer(f).writerow([epoch, *(f"{v:.8g}" for v in tr), *(f"{v:.8g}" for v in va), f"{secs:.2f}",
                                     f"{pairs / secs:.2f}"])
-        ckpt = {"kind": "vogen-deepvo", "version": CKPT_VERSION, "epoch": epoch, "model_config": mcfg.as_dict(),
-                "run_config": o.run_config(), "norm": {"mean": list(mean), "std": list(std)},
+        # plain values and tensors only, so that load_checkpoint reads it with weights_only=True
+        ckpt = {**plain({"kind": "vogen-deepvo", "version": CKPT_VERSION, "epoch": epoch,
+                         "model_config": mcfg.as_dict(), "run_config": o.run_config(),
+                         "options": o.saved_options(), "norm": {"mean": list(mean), "std": list(std)},
+                         "best_val": best, "history": history, "mean_motion": mean_motion,
+                         "images": o.images}),
                 "model": {k: v.detach().cpu() for k, v in model.state_dict().items()},
-                "optimizer": opt.state_dict(), "torch_rng": torch.get_rng_state(), "best_val": best,
-                "history": history, "mean_motion": mean_motion.tolist(), "images": o.images}
-        torch.save(ckpt, out / f"epoch_{epoch:03d}.pt")
-        torch.save(ckpt, out / "last.pt")
-        if is_best:
-            torch.save(ckpt, out / "best.pt")
+                "optimizer": plain(opt.state_dict()), "torch_rng": torch.get_rng_state()}
+        # each one atomic (temp file + os.replace); last.pt, the one --resume reads, goes last
+        for name in (f"epoch_{epoch:03d}.pt",) + (("best.pt",) if is_best else ()) + ("last.pt",):
+            save_atomic(ckpt, out / name, VOError)
         if o.progress:
             vtxt = f", val {va[0]:.5f}" if val_seqs else ""
             print(f"epoch {epoch}: train {tr[0]:.5f} (t {tr[1]:.5f}, r {tr[2]:.3e}){vtxt}, "
@@ -320,6 +364,18 @@ def train(o: TrainOptions) -> dict:
             break
     return {"epochs_done": epoch, "history": history, "best": best, "out": str(out), "mean_motion_val_loss": ref_val,
             "stopped_by_budget": stopped_early}
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    import os
+
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise VOError(f"cannot write {path}: {e.strerror or e}") from None
 
 
 def _normalise_dev(x, device, mean, std):

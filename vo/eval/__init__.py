@@ -13,12 +13,12 @@ from vo.eval.errors import DegenerateError, EvalError
 from vo.eval.kitti_drift import KittiDrift, kitti_drift
 from vo.eval.metrics import APEResult, RPEResult, ape, pairs_by_frames, pairs_by_path, rpe
 from vo.eval.stats import Stats, compute_stats
-from vo.eval.sync import Association, associate, matching_indices
+from vo.eval.sync import Association, associate, drop_duplicate_stamps, matching_indices
 from vo.eval.trajectory import Trajectory
 
 __all__ = [
     "Alignment", "align", "umeyama", "EvalOptions", "Evaluation", "evaluate", "validate_rotations",
     "DegenerateError", "EvalError", "KittiDrift", "kitti_drift", "APEResult", "RPEResult", "ape",
     "pairs_by_frames", "pairs_by_path", "rpe", "Stats", "compute_stats", "Association", "associate",
-    "matching_indices", "Trajectory",
+    "drop_duplicate_stamps", "matching_indices", "Trajectory",
 ]

@@ -17,7 +17,7 @@ from vo.eval.kitti_drift import KittiDrift, kitti_drift
 from vo.eval.lie import is_so3, project_so3, so3_deviation
 from vo.eval.metrics import APEResult, RPEResult, ape, rpe
 from vo.eval.stats import Stats, compute_stats
-from vo.eval.sync import Association, associate
+from vo.eval.sync import Association, associate, drop_duplicate_stamps
 from vo.eval.trajectory import Trajectory
 
 
@@ -34,6 +34,7 @@ class EvalOptions:
     kitti: bool = True
     precision: str = "float64"
     orthonormalize: bool = False
+    dedupe: str | None = None      # None: duplicate stamps are an error; "first"/"last": keep that one
 
 
 @dataclass
@@ -51,6 +52,7 @@ class Evaluation:
     kitti: KittiDrift | None
     association: Association | None = None
     orthonormalized_max_deviation: float | None = None
+    deduplicated: dict | None = None      # {"keep": rule, "reference": dropped, "estimate": dropped}
     aligned_estimate: np.ndarray | None = field(default=None, repr=False)
     reference_poses: np.ndarray | None = field(default=None, repr=False)
 
@@ -72,6 +74,8 @@ class Evaluation:
                                 "offset": self.association.offset}
         if self.orthonormalized_max_deviation is not None:
             d["orthonormalized_max_deviation"] = self.orthonormalized_max_deviation
+        if self.deduplicated is not None:
+            d["deduplicated"] = dict(self.deduplicated)
         return d
 
 
@@ -125,6 +129,11 @@ def evaluate(ref: Trajectory, est: Trajectory, opts: EvalOptions | None = None, 
         setattr(opts, key, value)
     ref = Trajectory(ref.poses.copy(), ref.stamps, ref.name, ref.lines)
     est = Trajectory(est.poses.copy(), est.stamps, est.name, est.lines)
+    dedup = None
+    if opts.dedupe is not None:
+        ref, n_ref = drop_duplicate_stamps(ref, opts.dedupe)
+        est, n_est = drop_duplicate_stamps(est, opts.dedupe)
+        dedup = {"keep": opts.dedupe, "reference": n_ref, "estimate": n_est}
     dev = max(validate_rotations(ref, opts.orthonormalize), validate_rotations(est, opts.orthonormalize))
     r, e, assoc = pair_up(ref, est, opts)
     if len(r) < 2:
@@ -144,5 +153,6 @@ def evaluate(ref: Trajectory, est: Trajectory, opts: EvalOptions | None = None, 
         ate_trans=compute_stats(a.trans_m), ate_rot=compute_stats(a.rot_deg),
         rpe_trans=compute_stats(rp.trans_m), rpe_rot=compute_stats(rp.rot_deg), kitti=kd,
         association=assoc, orthonormalized_max_deviation=dev if opts.orthonormalize else None,
+        deduplicated=dedup,
         aligned_estimate=aligned, reference_poses=r.poses,
     )

@@ -115,6 +115,8 @@ def rpe(ref: np.ndarray, est: np.ndarray, delta: float = 1, unit: str = "frames"
     if len(ref) != len(est):
         raise EvalError(f"RPE needs equal pose counts ({len(ref)} vs {len(est)})")
     base = ref if pairs_from_reference else est
+    if not np.isfinite(float(delta)):
+        raise EvalError(f"RPE delta must be a finite number, got {float(delta)}")
     if unit == "frames":
         if float(delta) != int(delta):
             raise EvalError(f"RPE frame delta must be an integer, got {delta}")
@@ -124,7 +126,17 @@ def rpe(ref: np.ndarray, est: np.ndarray, delta: float = 1, unit: str = "frames"
     else:
         raise EvalError(f"unknown RPE unit {unit!r}; choose frames or m")
     if len(pairs) == 0:
-        raise EvalError(f"RPE delta {delta} ({unit}) gives no pose pairs on {len(base)} poses; use a smaller delta")
+        whose = "reference" if pairs_from_reference else "estimate"
+        if unit == "m":
+            length = float(np.sum(np.linalg.norm(np.diff(base[:, :3, 3], axis=0), axis=1)))
+            if length < delta:
+                raise EvalError(f"RPE delta {float(delta):g} m is longer than the {whose} path ({length:.3f} m, "
+                                f"{len(base)} poses), so it gives no pose pairs; use a smaller --rpe-delta")
+            raise EvalError(f"RPE delta {float(delta):g} m gives no pose pairs on the {whose} path ({length:.3f} m, "
+                            f"{len(base)} poses; a pair's path distance must be within {tol * 100:g} % of the delta); "
+                            "use another --rpe-delta")
+        raise EvalError(f"RPE delta {int(delta)} frames gives no pose pairs: the {whose} has "
+                        f"{len(base)} poses; use a smaller --rpe-delta")
     i, j = pairs[:, 0], pairs[:, 1]
     Q_rel = relative(ref[i], ref[j])
     P_rel = relative(est[i], est[j])

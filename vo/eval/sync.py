@@ -43,8 +43,35 @@ def check_stamps(traj: Trajectory) -> None:
     d = np.diff(s)
     if (d <= 0).any():
         i = int(np.argmax(d <= 0)) + 1
-        what = "duplicate timestamp" if d[i - 1] == 0 else "timestamps not sorted (earlier than the previous line)"
-        raise EvalError(f"{traj.where(i)}: {what} {s[i]!r}")
+        if d[i - 1] == 0:
+            raise EvalError(f"{traj.where(i)}: duplicate timestamp {float(s[i])!r} (as line "
+                            f"{int(traj.lines[i - 1])}); pass --dedupe first or --dedupe last to keep "
+                            "one pose per stamp")
+        raise EvalError(f"{traj.where(i)}: timestamps not sorted (earlier than the previous line) {float(s[i])!r}")
+
+
+DEDUPE = ("first", "last")
+
+
+def drop_duplicate_stamps(traj: Trajectory, keep: str) -> tuple[Trajectory, int]:
+    """Keep one pose of each run of equal consecutive stamps: the ``first`` or the ``last`` one.
+
+    Only equal neighbours are merged, so an unsorted file stays unsorted (and check_stamps still
+    names its line).  On a sorted file this is exactly what an evo user gets from
+    ``traj.reduce_to_ids(np.unique(traj.timestamps, return_index=True)[1])`` (first) or the same
+    on the reversed stamps (last): evo itself associates duplicates as they come (evo_traj
+    --full_check only reports them).  Returns the trajectory and how many poses were dropped.
+    """
+    if keep not in DEDUPE:
+        raise EvalError(f"unknown dedupe rule {keep!r}; choose first or last")
+    s = traj.stamps
+    if s is None or len(s) < 2:
+        return traj, 0
+    same = s[1:] == s[:-1]
+    if not same.any():
+        return traj, 0
+    drop = np.concatenate(([False], same)) if keep == "first" else np.concatenate((same, [False]))
+    return traj.subset(np.nonzero(~drop)[0]), int(drop.sum())
 
 
 def matching_indices(short: np.ndarray, long: np.ndarray, max_diff: float):

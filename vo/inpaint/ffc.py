@@ -166,17 +166,16 @@ def count_params(model) -> int:
 
 
 def load_checkpoint(path, kind: str = CKPT_KIND):
-    """-> (model in eval mode, checkpoint dict).  Any mismatch is an InpaintError (one line)."""
-    torch = _torch()
+    """-> (model in eval mode, checkpoint dict).  Any mismatch is an InpaintError (one line).  Loaded
+    weights-only: a file that needs more than tensors and plain values (it could run code) is refused."""
     from pathlib import Path
+
+    from vo.checkpoint_io import load_plain
 
     p = Path(path)
     if not p.is_file():
         raise InpaintError(f"checkpoint {p} not found")
-    try:
-        ck = torch.load(p, map_location="cpu", weights_only=False)
-    except Exception as e:  # noqa: BLE001 - any unreadable file is the same user error
-        raise InpaintError(f"checkpoint {p} is not readable ({type(e).__name__})") from None
+    ck = load_plain(p, InpaintError, "checkpoint")
     if not isinstance(ck, dict) or ck.get("kind") != kind:
         got = ck.get("kind") if isinstance(ck, dict) else type(ck).__name__
         raise InpaintError(f"checkpoint {p} is a {got!r}, not a {kind!r} checkpoint")

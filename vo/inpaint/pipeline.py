@@ -1,5 +1,15 @@
 """`vogen inpaint` as a library call: inpaint one sequence into sequences/NN/inpainted_2/ and record
-the method (and the new files' sha256) in the sequence's vogen.yaml, so `vogen check` still passes."""
+the method (and the new files' sha256) in the sequence's vogen.yaml, so `vogen check` still passes.
+
+Before any work, the files the run reads (image_2/, the mask folder, and depth_2/, calib.txt and the
+poses file for the geometric methods, background_2/ with --metrics) are verified against the digests
+the source's vogen.yaml lists under `sha256:`; a missing or changed file is refused, naming it.
+vogen.yaml then gains:
+  inpainting:  method, mask source, options, masked share, checkpoint digests (deterministic: the same
+               run on the same data writes the same block)
+  timing:      inpainting_seconds (wall time of the last `vogen inpaint`), a top-level key of its own
+               that holds run-to-run timing only; tools that compare datasets ignore it.
+"""
 from __future__ import annotations
 
 import hashlib
@@ -52,9 +62,9 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
         raise InpaintError(f"unknown method {method!r} (choose from {', '.join(METHODS)})")
     if method in NEEDS_CKPT and ckpt is None:
         raise InpaintError(f"method {method!r} needs --ckpt (best.pt of vogen train-inpaint)")
-    if dilate_px < 0:
-        raise InpaintError(f"--dilate {dilate_px}: must be >= 0")
+    _check_options(dilate_px, radius, n_frames, threads, seg_threshold)
     info = open_sequence(data, seq)
+    meta = _read_meta(info.seq_dir)
     masks, source = make_mask_source(info, mask_source, seg_ckpt, seg_threshold)
     kwargs = {"radius": radius, "n_frames": n_frames}
     if method in NEEDS_CKPT:
@@ -71,6 +81,13 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
             raise InpaintError(f"poses/{seq}.txt has {len(info.poses)} poses for {info.frames} frames")
         if not (info.seq_dir / "depth_2").is_dir():
             raise InpaintError(f"method {method!r} needs depth_2/ in {info.seq_dir}")
+    if meta is not None:                           # a corrupted source is refused before any work
+        inputs = ["image_2/", {"gt": "mask_2/", "semantic": "semantic_2/"}.get(source)]
+        if geometric:
+            inputs += ["depth_2/", "calib.txt", str(meta.get("poses_file", f"../../poses/{seq}.txt"))]
+        if metrics and (info.seq_dir / "background_2").is_dir():
+            inputs.append("background_2/")
+        verify_source(info.seq_dir, meta, [i for i in inputs if i])
     stage = info.seq_dir / f".{OUT_FOLDER}.partial-{os.getpid()}"
     if stage.exists():
         shutil.rmtree(stage)
@@ -122,8 +139,7 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
             bar.close()
     record = {"method": method, "mask_source": source, "dilate_px": int(dilate_px), "frames": info.frames,
               "masked_share": mask_px / (info.frames * img.shape[0] * img.shape[1]),
-              "unknown_share_of_mask": unknown_px / mask_px if mask_px else 0.0,
-              "seconds": round(seconds, 3)}
+              "unknown_share_of_mask": unknown_px / mask_px if mask_px else 0.0}
     if geometric:
         record["history_frames"] = int(n_frames)
     if method in ("telea", "ns", "reproject+telea"):
@@ -135,17 +151,89 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
     if stats:
         record["metrics_vs_background_2"] = {k: float(np.mean([s[k] for s in stats if np.isfinite(s[k])]))
                                              for k in stats[0]}
-    _record_in_meta(info.seq_dir, hashes, record)
-    return {"out": str(info.seq_dir / OUT_FOLDER), **record}
+    if meta is not None:
+        _record_in_meta(info.seq_dir, meta, hashes, record, {"inpainting_seconds": round(seconds, 3)})
+    return {"out": str(info.seq_dir / OUT_FOLDER), **record, "seconds": round(seconds, 3)}
 
 
-def _record_in_meta(seq_dir: Path, hashes: dict, record: dict) -> None:
+MAX_DILATE_PX = 255        # --dilate: 0..255 px (a larger one masks whole frames of any size vogen writes)
+MAX_RADIUS_PX = 100.0      # --radius: telea/ns neighbourhood, (0, 100] px
+MAX_HISTORY = 100          # --history: reproject keeps this many frames (image + depth) in memory
+
+
+def _check_options(dilate_px, radius, n_frames, threads, seg_threshold) -> None:
+    """Refuse NaN/inf and out-of-range options before anything is read or written."""
+    import math
+
+    def whole(name, v, lo, hi=None):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or (hi is not None and v > hi):
+            raise InpaintError(f"{name} {v}: must be a whole number " +
+                               (f"from {lo} to {hi}" if hi is not None else f">= {lo}"))
+
+    whole("--dilate", dilate_px, 0, MAX_DILATE_PX)
+    whole("--history", n_frames, 1, MAX_HISTORY)
+    whole("--threads", threads, 1)
+    r = float(radius)
+    if not (math.isfinite(r) and 0 < r <= MAX_RADIUS_PX):
+        raise InpaintError(f"--radius {r:g}: must be a finite number > 0 and <= {MAX_RADIUS_PX:g} px")
+    t = float(seg_threshold)
+    if not (math.isfinite(t) and 0 < t < 1):
+        raise InpaintError(f"--seg-threshold {t:g}: must be a probability strictly between 0 and 1")
+
+
+def _read_meta(seq_dir: Path) -> dict | None:
+    """vogen.yaml of the sequence, or None (not a vogen sequence: real KITTI has none)."""
     import yaml
 
     meta_p = seq_dir / "vogen.yaml"
     if not meta_p.is_file():
-        return                                             # not a vogen sequence: nothing to keep in sync
-    meta = yaml.safe_load(meta_p.read_text(encoding="utf-8"))
+        return None
+    try:
+        meta = yaml.safe_load(meta_p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise InpaintError(f"{meta_p}: unreadable ({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
+    if not isinstance(meta, dict):
+        raise InpaintError(f"{meta_p}: not a vogen.yaml mapping")
+    return meta
+
+
+def verify_source(seq_dir: Path, meta: dict, inputs: list[str]) -> int:
+    """Check the files this run reads against the digests vogen.yaml lists under `sha256:`.
+
+    `inputs`: folder prefixes ("image_2/") and file names ("calib.txt", "../../poses/00.txt"); every
+    listed entry they cover is verified (files the list does not name are not checked, as
+    `vogen check` does).  -> number of files verified; a missing or changed file is an InpaintError
+    naming it."""
+    hashes = meta.get("sha256")
+    if not isinstance(hashes, dict) or not hashes:
+        raise InpaintError(f"{seq_dir / 'vogen.yaml'}: no sha256 list to verify the source against")
+    n = 0
+    for rel, digest in hashes.items():
+        rel = str(rel)
+        if not any(rel.startswith(i) if i.endswith("/") else rel == i for i in inputs):
+            continue
+        p = (seq_dir / rel).resolve() if rel.startswith("..") else seq_dir / rel
+        if not p.is_file():
+            raise InpaintError(f"{p}: listed in vogen.yaml but missing (source incomplete; re-render it)")
+        try:
+            ok = sha256_file(p) == str(digest)
+        except OSError as e:
+            raise InpaintError(f"{p}: cannot read: {e.strerror or e}") from None
+        if not ok:
+            raise InpaintError(f"{p}: sha256 differs from vogen.yaml (the source is corrupted or was changed; "
+                               f"re-render it)")
+        n += 1
+    return n
+
+
+def _record_in_meta(seq_dir: Path, meta: dict, hashes: dict, record: dict, timing: dict) -> None:
+    """Record the method and the new files' sha256 in vogen.yaml (atomically).  The run's wall time
+    goes under the top-level `timing:` key, apart from the data's description: it differs from run to
+    run, and tools that compare datasets (regress, determinism checks) ignore `timing`."""
+    import yaml
+
+    meta_p = seq_dir / "vogen.yaml"
+    meta = dict(meta)
     enc = dict(meta.get("encodings", {}))
     enc[OUT_FOLDER] = f"png rgb8 sRGB, dynamic actors inpainted ({record['method']})"
     meta["encodings"] = enc
@@ -153,6 +241,12 @@ def _record_in_meta(seq_dir: Path, hashes: dict, record: dict) -> None:
     sha.update(hashes)
     meta["sha256"] = {k: sha[k] for k in sorted(sha)}
     meta["inpainting"] = record
+    old_timing = meta.pop("timing", None)                 # kept last in the file, after the description
+    meta["timing"] = {**(old_timing if isinstance(old_timing, dict) else {}), **timing}
     tmp = seq_dir / ".vogen.yaml.inpaint.tmp"
-    tmp.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None, width=100), encoding="utf-8")
-    os.replace(tmp, meta_p)
+    try:
+        tmp.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None, width=100), encoding="utf-8")
+        os.replace(tmp, meta_p)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise InpaintError(f"cannot write {meta_p}: {e.strerror or e} (it is unchanged)") from None

@@ -15,13 +15,13 @@ weights as an uninterrupted one.
 from __future__ import annotations
 
 import json
-import os
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from vo.checkpoint_io import load_plain, plain, save_atomic
 from vo.inpaint.base import InpaintError
 from vo.inpaint.masks import DYNAMIC_TRAIN_IDS, _actor_shape, dilate, training_mask
 
@@ -221,15 +221,37 @@ def _validate(model, val, a: TrainArgs) -> float:
 
 
 def _save(path: Path, obj) -> None:
-    import torch
-
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
+    save_atomic(obj, path, InpaintError)        # temp file + os.replace; disk full: one-line error
 
 
 def _comparable(d: dict) -> dict:
     return {k: v for k, v in d.items() if k not in ("steps", "ckpt_every", "threads")}
+
+
+def _check_args(a: TrainArgs) -> None:
+    """Refuse NaN/inf and out-of-range options before anything is read or written."""
+    import math
+
+    from vo.inpaint.pipeline import MAX_DILATE_PX      # the bound of `vogen inpaint --dilate`
+
+    def num(name, v, lo, hi=None, lo_open=False):
+        x = float(v)
+        if not math.isfinite(x) or (x <= lo if lo_open else x < lo) or (hi is not None and x > hi):
+            rng = f"{'>' if lo_open else '>='} {lo:g}" + (f" and <= {hi:g}" if hi is not None else "")
+            kind = "whole number" if isinstance(v, int) else "finite number"
+            raise InpaintError(f"{name} {x:g}: must be a {kind} {rng}")
+
+    num("--lr", a.lr, 0.0, lo_open=True)
+    num("--actor-share", a.actor_share, 0.0, 1.0)
+    num("val_frames", a.val_frames, 0.0, 0.9)
+    num("--dilate", a.dilate, 0, MAX_DILATE_PX)
+    num("--seed", a.seed, 0)
+    num("--threads", a.threads, 1)
+    cfg = a.config or {}
+    if "ngf" in cfg:
+        num("--ngf", cfg["ngf"], 1, 1024)
+    if "n_blocks" in cfg:
+        num("--blocks", cfg["n_blocks"], 0, 64)
 
 
 def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress: bool = True,
@@ -249,6 +271,7 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
         raise InpaintError("no training sequences given (--sequences 00 01 ...)")
     if args.steps < 1 or args.batch < 1 or args.crop_h < 16 or args.crop_w < 16:
         raise InpaintError("--steps and --batch must be >= 1 and the crop at least 16x16")
+    _check_args(args)
     torch.set_num_threads(max(1, int(args.threads)))
     kind = CKPT_KIND if args.model == "ffc" else SEG_KIND
     defaults = DEFAULT_CONFIG if args.model == "ffc" else SEG_DEFAULT_CONFIG
@@ -258,7 +281,9 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
     if resume:
         if not last_p.is_file():
             raise InpaintError(f"--resume: no {last_p} to resume from")
-        ck = torch.load(last_p, map_location="cpu", weights_only=False)
+        ck = load_plain(last_p, InpaintError, "--resume: checkpoint")      # weights only: runs no code
+        if not isinstance(ck, dict) or "train_args" not in ck:
+            raise InpaintError(f"--resume: {last_p} is not a vogen train-inpaint checkpoint")
         if ck.get("kind") != kind:
             raise InpaintError(f"--resume: {last_p} is a {ck.get('kind')!r} checkpoint, not {kind!r}")
         old = _comparable({**asdict(TrainArgs()), **ck["train_args"]})   # fields added later: defaults
@@ -305,10 +330,11 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
 
     def checkpoint(val_score):
         nonlocal best
-        ck = {"kind": kind, "version": CKPT_VERSION, "config": args.config, "model": model.state_dict(),
-              "optimizer": opt.state_dict(), "step": step, "best": max(best, val_score), "val": val_score,
-              "train_args": asdict(args), "sequences": list(sequences), "rng_torch": torch.get_rng_state(),
-              "rng_np": rng.bit_generator.state}
+        # plain values and tensors only: every loader reads it with weights_only=True
+        ck = {**plain({"kind": kind, "version": CKPT_VERSION, "config": args.config, "step": step,
+                       "best": max(best, val_score), "val": val_score, "train_args": asdict(args),
+                       "sequences": list(sequences), "rng_np": rng.bit_generator.state}),
+              "model": model.state_dict(), "optimizer": plain(opt.state_dict()), "rng_torch": torch.get_rng_state()}
         _save(last_p, ck)
         if val_score > best:
             best = val_score
@@ -326,7 +352,7 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
     try:
         end = args.steps if stop_at is None else min(args.steps, int(stop_at))
         while step < end:
-            lr = args.lr * (0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * step / args.steps)))
+            lr = float(args.lr * (0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * step / args.steps))))
             for g in opt.param_groups:
                 g["lr"] = lr
             if args.model == "ffc":

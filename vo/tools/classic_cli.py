@@ -62,13 +62,10 @@ def run_on_sequence(data, sequence, images="image_2", features="klt", scale="hei
 @click.option("--out", required=True, type=click.Path(dir_okay=False), help="Output KITTI pose file.")
 def classic_command(data, sequence, images, features, scale, camera_height, quiet, out):
     """Monocular feature VO: KLT/ORB, essential matrix (RANSAC), recoverPose, metric scale."""
-    from pathlib import Path
-
-    from vo.kitti import write_poses
+    from vo.tools.vo_common import write_poses_atomic
 
     poses, st, h = run_on_sequence(data, sequence, images, features, scale, camera_height, progress=not quiet)
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    write_poses(out, poses)
+    write_poses_atomic(out, poses)              # temp file + rename: a failure keeps the old file
     label = "ORACLE scale from ground truth" if scale == "gt" else f"scale from camera height {h:.3f} m"
     click.echo(f"wrote {len(poses)} poses to {out} ({features}, {label}; {st['fallback_pairs']} of "
                f"{st['pairs']} pairs reused the previous motion)")

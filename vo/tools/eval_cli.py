@@ -49,6 +49,11 @@ def _labels(paths):
     return [str(p) for p in paths]
 
 
+def _dedupe_line(d) -> str:
+    return (f"duplicates {d['reference']} reference and {d['estimate']} estimate poses dropped "
+            f"(equal timestamps; kept the {d['keep']} of each)")
+
+
 def _detail_table(ev) -> str:
     from vo.eval.stats import STAT_NAMES
 
@@ -58,6 +63,8 @@ def _detail_table(ev) -> str:
              f"poses      {ev.poses}" + (f" (associated within {ev.association.max_diff} s)" if ev.association else ""),
              f"alignment  {a.method}" + (f", scale {a.scale:.6f}" if a.method in ("sim3", "scale") else "")
              + (f", fitted on the first {a.n_aligned} poses" if a.n_aligned and a.n_aligned < ev.poses else "")]
+    if ev.deduplicated is not None:
+        lines.append(_dedupe_line(ev.deduplicated))
     if ev.orthonormalized_max_deviation is not None:
         lines.append(f"rotations  projected onto SO(3); largest |R^T R - I| was {ev.orthonormalized_max_deviation:.3g}")
     lines.append("")
@@ -103,6 +110,9 @@ def _comparison_table(evs, labels) -> str:
                 f"{_fmt(k.t_rel_pct if k else None, '.4f'):>16}",
                 f"{_fmt(k.r_rel_deg_per_100m if k else None, '.4f'):>16}"]
         out.append(f"{lab:<{w}}" + "".join(vals))
+    for lab, ev in zip(labels, evs):
+        if ev.deduplicated is not None and (ev.deduplicated["reference"] or ev.deduplicated["estimate"]):
+            out.append(f"{lab}: {_dedupe_line(ev.deduplicated)}")
     return "\n".join(out)
 
 
@@ -110,7 +120,9 @@ def _comparison_table(evs, labels) -> str:
 @click.argument("gt", metavar="GT")
 @click.argument("estimates", metavar="EST [EST ...]", nargs=-1, required=True)
 @click.option("--format", "fmt", type=click.Choice(["auto", "kitti", "tum", "euroc"]), default="auto",
-              show_default=True, help="Pose file format (auto: KITTI 12 columns, TUM 8, EuRoC .csv).")
+              show_default=True,
+              help="Pose file format (auto: by content; EuRoC has nanosecond stamps or its #timestamp header, "
+                   "TUM 8 columns in seconds, KITTI 12 columns and no .csv; an ambiguous file needs --format).")
 @click.option("--est-format", type=click.Choice(["auto", "kitti", "tum", "euroc"]), default=None,
               help="Format of the estimates when it differs from --format (e.g. EuRoC GT, TUM estimate).")
 @click.option("--times", type=str, default=None,
@@ -134,10 +146,15 @@ def _comparison_table(evs, labels) -> str:
 @click.option("--orthonormalize", is_flag=True,
               help="Project input rotations onto SO(3) instead of rejecting ones off by more than 1e-6.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (a list for several estimates).")
+@click.option("--dedupe", type=click.Choice(["first", "last"]), default=None,
+              help="Keep the first (or last) pose of equal consecutive timestamps (default: refuse them). "
+                   "'first' matches evo on traj.reduce_to_ids(np.unique(traj.timestamps, return_index=True)[1]).")
 @click.option("--plot", "plot_dir", type=str, default=None, help="Write PNG plots into this directory.")
+@click.option("--overwrite", is_flag=True,
+              help="Replace PNGs in the --plot directory that vogen eval did not write (its own are replaced).")
 def eval_command(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_delta, rpe_unit,
                  all_pairs, pairs_from_reference, max_diff, offset, devkit_precision, orthonormalize,
-                 as_json, plot_dir):
+                 as_json, dedupe, plot_dir, overwrite):
     """Evaluate estimated trajectories against ground truth GT: ATE (evo's APE), RPE and KITTI drift.
 
     Numbers match evo (APE/RPE, same alignment and pair rules) and the KITTI odometry devkit
@@ -151,29 +168,56 @@ def eval_command(gt, estimates, fmt, est_format, times, align_method, align_firs
     try:
         _run(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_delta, rpe_unit,
              all_pairs, pairs_from_reference, max_diff, offset, devkit_precision, orthonormalize,
-             as_json, plot_dir)
+             as_json, dedupe, plot_dir, overwrite)
     except (EvalError, TrajectoryFormatError, KittiFormatError, UserError) as e:
         _fail(str(e).replace("\n", " "))
 
 
+def _check_options(rpe_delta, rpe_unit, align_method, align_first, max_diff, offset):
+    import math
+
+    from vo.eval.errors import EvalError
+
+    for name, v in (("--rpe-delta", rpe_delta), ("--max-diff", max_diff), ("--offset", offset)):
+        if not math.isfinite(v):
+            raise EvalError(f"{name} must be a finite number, got {v}")
+    if rpe_delta <= 0:
+        raise EvalError(f"--rpe-delta must be > 0, got {rpe_delta:g}")
+    if rpe_unit == "frames" and float(rpe_delta) != int(rpe_delta):
+        raise EvalError(f"--rpe-delta {rpe_delta:g} must be a whole number of frames (or use --rpe-unit m)")
+    if max_diff < 0:
+        raise EvalError(f"--max-diff must be >= 0 s, got {max_diff:g}")
+    if align_first < 0:
+        raise EvalError(f"--align-first must be >= 0 (0: fit on all poses), got {align_first}")
+    if align_first and align_method in ("origin", "none"):
+        raise EvalError(f"--align-first applies to --align se3, sim3 and scale, not {align_method}")
+
+
 def _run(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_delta, rpe_unit,
          all_pairs, pairs_from_reference, max_diff, offset, devkit_precision, orthonormalize,
-         as_json, plot_dir):
+         as_json, dedupe=None, plot_dir=None, overwrite=False):
     import json
 
     from vo.eval import EvalOptions, evaluate
     from vo.eval.errors import EvalError
     from vo.tools.readers import read_trajectory
 
-    if rpe_unit == "frames" and float(rpe_delta) != int(rpe_delta):
-        raise EvalError(f"--rpe-delta {rpe_delta} must be a whole number of frames (or use --rpe-unit m)")
-    if rpe_delta <= 0:
-        raise EvalError(f"--rpe-delta must be > 0, got {rpe_delta}")
+    _check_options(rpe_delta, rpe_unit, align_method, align_first, max_diff, offset)
+    labels = _labels(estimates)
+    bases = [lab.replace("/", "_").rsplit(".", 1)[0] for lab in labels]
+    if len(set(bases)) < len(bases):         # est.txt and est.tum: keep the suffix
+        bases = [lab.replace("/", "_") for lab in labels]
+    if plot_dir is not None:                 # before anything is computed: nothing half-done
+        from vo.tools.plots import check_plot_dir
+
+        check_plot_dir(plot_dir, bases, overwrite)
+    elif overwrite:
+        raise EvalError("--overwrite applies to --plot only")
     opts = EvalOptions(align=align_method, n_align=align_first or None,
                        rpe_delta=int(rpe_delta) if rpe_unit == "frames" else rpe_delta, rpe_unit=rpe_unit,
                        all_pairs=all_pairs, pairs_from_reference=pairs_from_reference, max_diff=max_diff,
                        offset=offset, precision="devkit" if devkit_precision else "float64",
-                       orthonormalize=orthonormalize)
+                       orthonormalize=orthonormalize, dedupe=dedupe)
     ref = read_trajectory(gt, fmt, times if fmt in ("auto", "kitti") else None)
     if times is not None and ref.stamps is None:
         raise EvalError(f"{gt}: --times applies to KITTI files only")
@@ -182,13 +226,6 @@ def _run(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_d
     for path in estimates:
         est = read_trajectory(path, efmt, times if efmt in ("auto", "kitti") and _is_kitti(path, efmt) else None)
         evs.append(evaluate(ref, est, EvalOptions(**vars(opts))))
-    labels = _labels(estimates)
-
-    if plot_dir is not None:
-        from vo.tools.plots import plot_evaluation
-
-        for lab, ev in zip(labels, evs):
-            plot_evaluation(ev, plot_dir, label=lab.replace("/", "_").rsplit(".", 1)[0])
 
     if as_json:
         objs = [ev.as_dict() for ev in evs]
@@ -197,6 +234,12 @@ def _run(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_d
         click.echo(_detail_table(evs[0]))
     else:
         click.echo(_comparison_table(evs, labels))
+
+    if plot_dir is not None:                 # after the results: a failing write cannot hide them
+        from vo.tools.plots import plot_evaluation
+
+        for base, ev in zip(bases, evs):
+            plot_evaluation(ev, plot_dir, label=base)
 
 
 def _is_kitti(path, fmt) -> bool:

@@ -48,21 +48,25 @@ METHOD_NAMES = ("telea", "ns", "reproject", "ffc", "reproject+ffc", "reproject+t
 @click.option("--sequence", required=True, help="Sequence NN.")
 @click.option("--method", required=True, help=f"One of: {', '.join(METHOD_NAMES)}.")
 @click.option("--ckpt", type=click.Path(), default=None, help="FFC checkpoint (best.pt of vogen train-inpaint).")
-@click.option("--dilate", type=int, default=2, show_default=True, help="Grow the masks by this many pixels.")
+@click.option("--dilate", type=int, default=2, show_default=True, help="Grow the masks by this many pixels (0..255).")
 @click.option("--mask-source", default="auto", show_default=True,
               help="auto (mask_2 if present), gt (mask_2), semantic (dynamic classes of semantic_2), "
                    "segnet (the segmentation network, --seg-ckpt).")
 @click.option("--seg-ckpt", type=click.Path(), default=None, help="Segmentation checkpoint (train-inpaint --model segnet).")
 @click.option("--seg-threshold", type=float, default=0.85, show_default=True,
-              help="segnet: probability above which a pixel is masked.")
-@click.option("--history", type=int, default=10, show_default=True, help="reproject: previous frames used.")
-@click.option("--radius", type=float, default=3.0, show_default=True, help="telea/ns: inpainting radius (px).")
+              help="segnet: probability above which a pixel is masked (strictly between 0 and 1).")
+@click.option("--history", type=int, default=10, show_default=True, help="reproject: previous frames used (1..100).")
+@click.option("--radius", type=float, default=3.0, show_default=True,
+              help="telea/ns: inpainting radius in px (> 0, <= 100).")
 @click.option("--threads", type=int, default=1, show_default=True, help="torch CPU threads.")
 @click.option("--metrics", is_flag=True, help="Also score against background_2 (PSNR/SSIM/L1 inside the mask).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def inpaint_command(data, sequence, method, ckpt, dilate, mask_source, seg_ckpt, seg_threshold, history, radius,
                     threads, metrics, quiet):
-    """Remove dynamic actors: write sequences/NN/inpainted_2/ and record the method in vogen.yaml."""
+    """Remove dynamic actors: write sequences/NN/inpainted_2/ and record the method in vogen.yaml.
+
+    The source's sha256 list (vogen.yaml) is verified first; a changed file is refused. The method
+    goes to vogen.yaml's `inpainting:` block, the wall time to its top-level `timing:` key."""
     from vo.inpaint.pipeline import inpaint_sequence
 
     r = inpaint_sequence(data, sequence, method, ckpt=ckpt, dilate_px=dilate, mask_source=mask_source,
@@ -94,10 +98,10 @@ def _split_seqs(values) -> list[str]:
 @click.option("--steps", type=int, default=2000, show_default=True)
 @click.option("--batch", type=int, default=8, show_default=True)
 @click.option("--crop", default="96x160", show_default=True, help="Training crop HxW.")
-@click.option("--lr", type=float, default=2e-3, show_default=True)
+@click.option("--lr", type=float, default=2e-3, show_default=True, help="Peak learning rate (finite, > 0).")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--ckpt-every", type=int, default=200, show_default=True, help="Validate and checkpoint every N steps.")
-@click.option("--dilate", type=int, default=2, show_default=True, help="Dilation of mask_2 actor masks (px).")
+@click.option("--dilate", type=int, default=2, show_default=True, help="Dilation of mask_2 actor masks (px, 0..255).")
 @click.option("--ngf", type=int, default=None, help="FFC: base width (default 16).")
 @click.option("--blocks", type=int, default=None, help="FFC: residual blocks (default 4).")
 @click.option("--actor-share", type=float, default=0.0, show_default=True,

@@ -8,8 +8,10 @@ TrajectoryFormatError (or vo.kitti.KittiFormatError) with one line "FILE:LINE: p
   commas; ``#`` lines and blank lines are skipped.
 * EuRoC ``data.csv``: ``t[ns], px, py, pz, qw, qx, qy, qz[, ...]`` (w first, at least 8 columns),
   stamps in nanoseconds, converted to seconds.
-* KITTI: 12 numbers a line (row-major 3x4); stamps from a times.txt when given, else none (poses
-  are then paired by frame index).
+* KITTI: 12 numbers a line (row-major 3x4), ``#`` lines and blank lines skipped; stamps from a
+  times.txt when given, else none (poses are then paired by frame index).
+
+``detect_format`` tells them apart by content, not by separator: see its docstring.
 
 Quaternions are normalised; a zero (or non-finite) quaternion is an error, not silently identity.
 """
@@ -102,10 +104,16 @@ def read_euroc(path: str | Path) -> Trajectory:
 
 def read_kitti(path: str | Path, times: str | Path | None = None) -> Trajectory:
     path = Path(path)
-    try:
-        poses, lines = kitti.read_poses_with_lines(path)
-    except OSError as e:
-        raise TrajectoryFormatError(f"{path}: cannot read: {e.strerror or e}") from None
+    if any(ln.lstrip().startswith("#") for ln in _read_lines(path)):
+        # vo.kitti reads our own (comment-free) pose files; other tools' files may carry '#' lines
+        m, lines = _parse_table(path, 12, 12, "KITTI: a row-major 3x4 pose")
+        poses = np.tile(np.eye(4), (len(m), 1, 1))
+        poses[:, :3, :] = m.reshape(-1, 3, 4)
+    else:
+        try:
+            poses, lines = kitti.read_poses_with_lines(path)
+        except OSError as e:
+            raise TrajectoryFormatError(f"{path}: cannot read: {e.strerror or e}") from None
     stamps = None
     if times is not None:
         try:
@@ -117,22 +125,81 @@ def read_kitti(path: str | Path, times: str | Path | None = None) -> Trajectory:
     return Trajectory(poses, stamps, str(path), lines)
 
 
+def _header_order(comment: str) -> str | None:
+    """'euroc' / 'tum' when a '#' header names the columns (w-first or w-last quaternion), else None.
+
+    EuRoC: ``#timestamp [ns],p_RS_R_x [m],...,q_RS_w [],q_RS_x [],...``; TUM: ``# timestamp tx ty tz
+    qx qy qz qw``.  Units in brackets are ignored; column 4 (or 7) ending in ``w`` decides.
+    """
+    fields = [f for f in _SPLIT.split(re.sub(r"\[[^\]]*\]", " ", comment.lstrip("#"))) if f]
+    names = [re.sub(r"[^a-z]", "", f.lower()) for f in fields]
+    if len(names) < 8 or not names[0].startswith("t") or not names[4].startswith("q"):
+        return None
+    if names[4].endswith("w"):
+        return "euroc"
+    if names[7].endswith("w"):
+        return "tum"
+    return None
+
+
+def _is_integer_token(tok: str) -> bool:
+    return re.fullmatch(r"[+-]?\d+", tok) is not None
+
+
+NS_STAMPS = 1e15   # EuRoC stamps are nanoseconds (since 1970: ~1.4e18); TUM stamps are seconds (~1.3e9)
+
+
 def detect_format(path: str | Path) -> str:
-    """kitti (12 numbers), tum (8), euroc (.csv or >= 8 comma-separated) from the first data line."""
+    """kitti, tum or euroc, from the file's content (its first data line and '#' header) and suffix.
+
+    * EuRoC: the first stamp is nanoseconds (>= 1e15), or a header names a w-first quaternion
+      (``q_RS_w`` before ``q_RS_x``) and the stamp is an integer; at least 8 columns.
+    * TUM: 8 columns, the stamp in seconds (< 1e15, with a fraction or whitespace-separated).
+    * KITTI: 12 columns, no EuRoC sign, and not a ``.csv`` (pass --format kitti for that).
+    Whatever fits none of them, or more than one (a comma-separated file with an integer stamp
+    below 1e15, a header contradicting the stamps), is a TrajectoryFormatError asking for --format.
+    """
     path = Path(path)
+    header = None
     for k, raw in enumerate(_read_lines(path), 1):
         s = raw.strip()
-        if not s or s.startswith("#"):
+        if not s:
             continue
-        n = len([t for t in _SPLIT.split(s) if t])
-        if n == 12:
-            return "kitti"
-        if path.suffix.lower() == ".csv" or ("," in s and n >= 8):
+        if s.startswith("#"):
+            header = _header_order(s) or header
+            continue
+        toks = [t for t in _SPLIT.split(s) if t]
+        n = len(toks)
+        csv = path.suffix.lower() == ".csv"
+        commas = "," in s
+        try:
+            t0 = float(toks[0])
+        except ValueError:
+            t0 = None
+        ns = t0 is not None and abs(t0) >= NS_STAMPS
+        integer = _is_integer_token(toks[0])
+        where = f"{path}:{k}"
+        if ns and header == "tum":
+            raise TrajectoryFormatError(f"{where}: the header names TUM columns (qw last) but the timestamp "
+                                        f"{toks[0]} is in nanoseconds (EuRoC); pass --format tum or --format euroc")
+        if header == "euroc" and not (integer or ns):
+            raise TrajectoryFormatError(f"{where}: the header names EuRoC columns (qw first) but the timestamp "
+                                        f"{toks[0]} is not integer nanoseconds; pass --format euroc or --format tum")
+        if (ns or header == "euroc") and n >= 8:
             return "euroc"
-        if n == 8:
-            return "tum"
-        raise TrajectoryFormatError(f"{path}:{k}: unknown format: {n} columns (KITTI has 12, TUM 8, "
-                                    "EuRoC >= 8 comma-separated); pass --format")
+        if n == 12 and not csv and not ns:
+            return "kitti"
+        if n == 8 and not ns:
+            if not integer or header == "tum" or not (csv or commas):
+                return "tum"
+            raise TrajectoryFormatError(f"{where}: cannot tell TUM from EuRoC: comma-separated, 8 columns, "
+                                        f"integer timestamp {toks[0]} (EuRoC stamps are nanoseconds >= 1e15, "
+                                        "TUM stamps seconds); pass --format tum or --format euroc")
+        if n == 12 and csv:
+            raise TrajectoryFormatError(f"{where}: a .csv with 12 columns and no EuRoC nanosecond stamp or "
+                                        "header; pass --format kitti (or --format euroc)")
+        raise TrajectoryFormatError(f"{where}: unknown format: {n} columns (KITTI has 12, TUM 8, "
+                                    "EuRoC >= 8 comma-separated with nanosecond stamps); pass --format")
     raise TrajectoryFormatError(f"{path}: empty trajectory file (no pose lines)")
 
 

@@ -28,6 +28,9 @@ def one_line_command(prog: str):
                 fail(prog, "aborted")
             except VOError as e:
                 fail(prog, str(e))
+            except OSError as e:                   # a file system failure the code did not name itself
+                where = f"{e.filename}: " if getattr(e, "filename", None) else ""
+                fail(prog, f"{where}{e.strerror or e}")
             except KeyboardInterrupt:
                 fail(prog, "interrupted")
             if standalone_mode:
@@ -35,3 +38,29 @@ def one_line_command(prog: str):
             return rv
 
     return _OneLine
+
+
+def write_poses_atomic(out, poses) -> None:
+    """Write a KITTI pose file as a whole or not at all: a temporary file in the same folder, then
+    os.replace.  A failure (disk full, no permission) leaves an existing `out` exactly as it was,
+    removes the temporary file and raises a one-line VOError."""
+    import contextlib
+    import os
+    from pathlib import Path
+
+    from vo import kitti
+    from vo.deepvo.errors import VOError
+
+    out = Path(out)
+    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        kitti.write_poses(tmp, poses)
+        os.replace(tmp, out)
+    except BaseException as e:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+        if not isinstance(e, OSError):
+            raise
+        kept = f"; {out} is unchanged" if out.exists() else ""
+        raise VOError(f"cannot write {out}: {e.strerror or e}{kept}") from None

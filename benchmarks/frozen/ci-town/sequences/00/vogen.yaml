@@ -3,8 +3,8 @@ seed: 0
 preset: town
 sequence: '00'
 fps: 10.0
-camera: {width: 310, height: 94, fx: 179.5691861402095, fy: 179.714, cx: 151.67588074133764, cy: 46.303925,
-  baseline_m: 0.54, height_m: 1.65, forward_m: 0.8}
+camera: {width: 310, height: 94, fx: 179.56918614, fy: 179.714, cx: 151.675880741, cy: 46.303925, baseline_m: 0.54,
+  height_m: 1.65, forward_m: 0.8}
 gl: osmesa
 stereo: true
 scene:
@@ -28,10 +28,10 @@ scene:
   name: town
   seed: 0
   min_route_length_m: 210.8
-  route_length_m: 436.53000941749815
+  route_length_m: 436.530009417
   triangles: 141819
-  grid_x_m: [-191.7, -120.39999999999999, -52.80000000000001, 10.299999999999983, 96.89999999999998, 191.7]
-  grid_y_m: [-151.9, -75.7, -5.599999999999994, 60.599999999999994, 151.9]
+  grid_x_m: [-191.7, -120.4, -52.8, 10.3, 96.9, 191.7]
+  grid_y_m: [-151.9, -75.7, -5.6, 60.6, 151.9]
   route_loop_nodes:
   - [4, 3]
   - [3, 3]
@@ -48,21 +48,21 @@ simulation:
     antiroll_rear_n_per_m: 8000.0, tyre_friction: 1.0, tyre_solref_timeconst_s: 0.01, wheel_bearing_damping_nms: 0.05,
     max_steer_rad: 0.61, steer_kp_nm_per_rad: 4000.0, steer_kv_nms_per_rad: 120.0, drive: rear, max_drive_torque_nm: 1600.0,
     max_power_w: 80000.0, max_brake_torque_nm: 6000.0, brake_front_share: 0.65, brake_kv_nms_per_rad: 4000.0,
-    drag_area_m2: 0.65, rolling_resistance: 0.012, length_m: 4.5, width_m: 1.8, height_m: 1.45, corner_sprung_mass_front_kg: 372.22222222222223,
-    spring_rate_front_n_per_m: 26781.171542355973, damper_rate_front_ns_per_m: 2210.1104318004195, spring_ref_front_m: -0.1363457903335163,
-    corner_sprung_mass_rear_kg: 297.77777777777777, spring_rate_rear_n_per_m: 26450.539794919478, damper_rate_rear_ns_per_m: 1964.542606044817,
-    spring_ref_rear_m: -0.11044009017014819, sprung_mass_kg: 1340.0, cg_to_rear_axle_m: 1.5000000000000002}
+    drag_area_m2: 0.65, rolling_resistance: 0.012, length_m: 4.5, width_m: 1.8, height_m: 1.45, corner_sprung_mass_front_kg: 372.222222222,
+    spring_rate_front_n_per_m: 26781.1715424, damper_rate_front_ns_per_m: 2210.1104318, spring_ref_front_m: -0.136345790334,
+    corner_sprung_mass_rear_kg: 297.777777778, spring_rate_rear_n_per_m: 26450.5397949, damper_rate_rear_ns_per_m: 1964.54260604,
+    spring_ref_rear_m: -0.11044009017, sprung_mass_kg: 1340.0, cg_to_rear_axle_m: 1.5}
   controller: {lookahead_min_m: 3.0, lookahead_time_s: 0.45, lookahead_max_m: 15.0, steer_rate_max_rad_s: 0.6,
     speed_kp_per_s: 1.2, speed_ki_per_s2: 0.3, speed_integral_max_mps: 3.0, speed_preview_s: 0.3, curvature_smoothing_m: 2.0,
     profile_step_m: 0.5, curve_window_m: 4.0}
-  driver: {cruise_factor: 0.8434196581741733, lat_accel_max_mps2: 2.233547556472052, accel_mps2: 1.3536990087302008,
-    decel_mps2: 2.171011140664342, initial_speed_mps: 0.0, start_s_m: 0.0, stop_margin_m: 2.0}
+  driver: {cruise_factor: 0.843419658174, lat_accel_max_mps2: 2.23354755647, accel_mps2: 1.35369900873,
+    decel_mps2: 2.17101114066, initial_speed_mps: 0.0, start_s_m: 0.0, stop_margin_m: 2.0}
   seed: 0
   body_frame:
-    origin_in_chassis_m: [1.1077518387025975e-05, 0.0, -0.5494517133499724]
-    rest_height_of_chassis_cg_m: 0.5494517134616398
+    origin_in_chassis_m: [1.1077518387e-05, 0.0, -0.54945171335]
+    rest_height_of_chassis_cg_m: 0.549451713462
     note: x forward, y left, z up; origin on the ground below the chassis centre of mass at rest
-  route: {closed: true, points: 874, length_m: 436.53000941749815, laps_unrolled: 2, planned_max_speed_mps: 11.72353324862101}
+  route: {closed: true, points: 874, length_m: 436.530009417, laps_unrolled: 2, planned_max_speed_mps: 11.7235332486}
 traffic:
   level: 40.0
   requested: {vehicles: 28, pedestrians: 24}
@@ -83,8 +83,11 @@ traffic:
 weather: {kind: clear, density: 0.0}
 random_streams: numpy SeedSequence([seed, crc32(name)]) for scene, route, ego, traffic, weather
 pose_convention: left camera (image_2) to frame-0 camera, row-major 3x4, x right y down z forward
-up_in_pose_frame: [3.999962851905186e-23, -1.0, 5.8301426138182054e-21]
+up_in_pose_frame: [0.0, -1.0, 0.0]
 pixel_convention: pixel (u, v) is the ray K^-1 (u, v, 1); integer u, v are pixel centres
+provenance: {vogen: 0.1.0, python: 3.11.7, machine: x86_64, numpy: 2.4.6, mujoco: 4.1.0, pyrender: 0.1.45,
+  pyopengl: 3.1.10, opencv: 5.1.0.95, numba: 0.68.1, trimesh: 5.2.5, scipy: 1.17.1, colour_science: 0.4.7,
+  gl_renderer: 'llvmpipe (LLVM 15.0.6, 256 bits); 4.5 (Core Profile) Mesa 22.3.6'}
 frames: 3
 encodings: {image_2: png rgb8 sRGB, image_3: png rgb8 sRGB, depth_2: 'png uint16 z-depth metres*256, 0
     = no depth', instance_2: 'png uint16 instance id, 0 = stuff, stable across frames', semantic_2: 'png
@@ -95,7 +98,7 @@ poses_file: ../../poses/00.txt
 sha256: {background_2/000000.png: 6ce5b314a39d4868fb1d96e12ff3567cf1d8d05e4775d55f966e8211dd0793fa, background_2/000001.png: 853b6ba682bb4224dabb9e32a785afdbe9ff08dd67928dde49484ddef74f5ae1,
   background_2/000002.png: 74261e72513ef8ac1e521f023c723e0717abe28bbd5d2f792fe24bb398f6f39b, background_depth_2/000000.png: 5868711d4f73ce2a51599dc0bae73efc726c78848000243b8ab9c8e7f74bf6a4,
   background_depth_2/000001.png: 7c093f52760f3f6aea1e26a5502cac862009d1e621089f2fbc21efc46516cfbc, background_depth_2/000002.png: a1569c5bee2548184600cb2b42dca42e17f88bdf987f1fe878c8b52a8ab82d3b,
-  calib.txt: 4de16084a2ac9c5fd8bc6d7175d56c3f06ef7e34b3952c07132a4aa3b9ae2246, depth_2/000000.png: 260d9a08e058e4a5ec11998fd393d84193101f2d9e77a9e66b8c19d5f66b7c35,
+  calib.txt: 6ab1dd129511abbc1eec2851f8714ada66c96166dd99a7b82622ad1c3f6767d6, depth_2/000000.png: 260d9a08e058e4a5ec11998fd393d84193101f2d9e77a9e66b8c19d5f66b7c35,
   depth_2/000001.png: 955b34504898a4530978a5d5c54a2fd30559def52ca2231ca67bceb8bcd1ceee, depth_2/000002.png: 612dab9251ff7481361ac78f660d9d047ee6e8204851888297c0997ab06f84a0,
   image_2/000000.png: 1fdf95e5e857e4ae2abf2637761aebd38c4b9a285a87f308c9562612113d3e50, image_2/000001.png: a3f81de23582fe1f54a673cff5b25ca8b21f5726b19fbdefb3270e67497d3f4d,
   image_2/000002.png: 5cfd81b6223837cde071ae64a5d4bc78443f32d975059859f38044d1c8a366cd, image_3/000000.png: 606f079360ca2275232ab3195eb769217dc5d2b347e60d200ea5e8e8e2a2f35b,

@@ -3,8 +3,8 @@ seed: 3
 preset: highway
 sequence: '00'
 fps: 10.0
-camera: {width: 310, height: 94, fx: 179.5691861402095, fy: 179.714, cx: 151.67588074133764, cy: 46.303925,
-  baseline_m: 0.54, height_m: 1.65, forward_m: 0.8}
+camera: {width: 310, height: 94, fx: 179.56918614, fy: 179.714, cx: 151.675880741, cy: 46.303925, baseline_m: 0.54,
+  height_m: 1.65, forward_m: 0.8}
 gl: osmesa
 stereo: true
 scene:
@@ -28,9 +28,9 @@ scene:
   name: highway
   seed: 3
   min_route_length_m: 218.0
-  route_length_m: 2360.5668128829916
+  route_length_m: 2360.56681288
   triangles: 226356
-  highway_length_m: 3200.0000000000086
+  highway_length_m: 3200.0
   noise_barriers: 4
   overpasses: 3
   roadside_trees: 1285
@@ -44,21 +44,21 @@ simulation:
     antiroll_rear_n_per_m: 8000.0, tyre_friction: 1.0, tyre_solref_timeconst_s: 0.01, wheel_bearing_damping_nms: 0.05,
     max_steer_rad: 0.61, steer_kp_nm_per_rad: 4000.0, steer_kv_nms_per_rad: 120.0, drive: rear, max_drive_torque_nm: 1600.0,
     max_power_w: 80000.0, max_brake_torque_nm: 6000.0, brake_front_share: 0.65, brake_kv_nms_per_rad: 4000.0,
-    drag_area_m2: 0.65, rolling_resistance: 0.012, length_m: 4.5, width_m: 1.8, height_m: 1.45, corner_sprung_mass_front_kg: 372.22222222222223,
-    spring_rate_front_n_per_m: 26781.171542355973, damper_rate_front_ns_per_m: 2210.1104318004195, spring_ref_front_m: -0.1363457903335163,
-    corner_sprung_mass_rear_kg: 297.77777777777777, spring_rate_rear_n_per_m: 26450.539794919478, damper_rate_rear_ns_per_m: 1964.542606044817,
-    spring_ref_rear_m: -0.11044009017014819, sprung_mass_kg: 1340.0, cg_to_rear_axle_m: 1.5000000000000002}
+    drag_area_m2: 0.65, rolling_resistance: 0.012, length_m: 4.5, width_m: 1.8, height_m: 1.45, corner_sprung_mass_front_kg: 372.222222222,
+    spring_rate_front_n_per_m: 26781.1715424, damper_rate_front_ns_per_m: 2210.1104318, spring_ref_front_m: -0.136345790334,
+    corner_sprung_mass_rear_kg: 297.777777778, spring_rate_rear_n_per_m: 26450.5397949, damper_rate_rear_ns_per_m: 1964.54260604,
+    spring_ref_rear_m: -0.11044009017, sprung_mass_kg: 1340.0, cg_to_rear_axle_m: 1.5}
   controller: {lookahead_min_m: 3.0, lookahead_time_s: 0.45, lookahead_max_m: 15.0, steer_rate_max_rad_s: 0.6,
     speed_kp_per_s: 1.2, speed_ki_per_s2: 0.3, speed_integral_max_mps: 3.0, speed_preview_s: 0.3, curvature_smoothing_m: 2.0,
     profile_step_m: 0.5, curve_window_m: 4.0}
-  driver: {cruise_factor: 0.8710977407577332, lat_accel_max_mps2: 2.3671078258483593, accel_mps2: 1.0968852944068477,
-    decel_mps2: 1.9574278656190822, initial_speed_mps: 0.0, start_s_m: 0.0, stop_margin_m: 2.0}
+  driver: {cruise_factor: 0.871097740758, lat_accel_max_mps2: 2.36710782585, accel_mps2: 1.09688529441,
+    decel_mps2: 1.95742786562, initial_speed_mps: 0.0, start_s_m: 0.0, stop_margin_m: 2.0}
   seed: 3
   body_frame:
-    origin_in_chassis_m: [1.1077518365709693e-05, 0.0, -0.549451713349973]
-    rest_height_of_chassis_cg_m: 0.5494517134616393
+    origin_in_chassis_m: [1.10775183657e-05, 0.0, -0.54945171335]
+    rest_height_of_chassis_cg_m: 0.549451713462
     note: x forward, y left, z up; origin on the ground below the chassis centre of mass at rest
-  route: {closed: false, points: 4723, length_m: 2360.5668128829757, laps_unrolled: 1, planned_max_speed_mps: 24.216517193064984}
+  route: {closed: false, points: 4723, length_m: 2360.56681288, laps_unrolled: 1, planned_max_speed_mps: 24.2165171931}
 traffic:
   level: 30.0
   requested: {vehicles: 21, pedestrians: 0}
@@ -79,8 +79,11 @@ traffic:
 weather: {kind: clear, density: 0.0}
 random_streams: numpy SeedSequence([seed, crc32(name)]) for scene, route, ego, traffic, weather
 pose_convention: left camera (image_2) to frame-0 camera, row-major 3x4, x right y down z forward
-up_in_pose_frame: [-1.4698519664542078e-21, -1.0, 5.101251404892497e-22]
+up_in_pose_frame: [0.0, -1.0, 0.0]
 pixel_convention: pixel (u, v) is the ray K^-1 (u, v, 1); integer u, v are pixel centres
+provenance: {vogen: 0.1.0, python: 3.11.7, machine: x86_64, numpy: 2.4.6, mujoco: 4.1.0, pyrender: 0.1.45,
+  pyopengl: 3.1.10, opencv: 5.1.0.95, numba: 0.68.1, trimesh: 5.2.5, scipy: 1.17.1, colour_science: 0.4.7,
+  gl_renderer: 'llvmpipe (LLVM 15.0.6, 256 bits); 4.5 (Core Profile) Mesa 22.3.6'}
 frames: 5
 encodings: {image_2: png rgb8 sRGB, image_3: png rgb8 sRGB, depth_2: 'png uint16 z-depth metres*256, 0
     = no depth', instance_2: 'png uint16 instance id, 0 = stuff, stable across frames', semantic_2: 'png
@@ -93,7 +96,7 @@ sha256: {background_2/000000.png: f12db40d9f13d2c57e3985be3461383df3bd13c592bae2
   background_2/000004.png: 6b2ffef67dada6e61c109ac2b73300928e2fc7a4ad0fc7a87c42c54765f0dff6, background_depth_2/000000.png: 8616aa5e410089b1ae4e6301e6ee5ef153633e5335881a8f226ba4bfca4ae1ab,
   background_depth_2/000001.png: 790512b4bc7bb1cb20ef12ee7b6488141c7d70679f8a7fddcc8da5dc1c402aae, background_depth_2/000002.png: 6027ba41a4c9def6c56f3874d357dfa84255f485919b30276a575490ce7db803,
   background_depth_2/000003.png: 2a5bb7db7eb3a80237dfac5d19d5b525cb960dc4ad0c4cea5ce32c611f42a08a, background_depth_2/000004.png: 6eec51e49ed302e522a01bd631d30ab4ef58d3870972d069a6460db018a1e259,
-  calib.txt: 4de16084a2ac9c5fd8bc6d7175d56c3f06ef7e34b3952c07132a4aa3b9ae2246, depth_2/000000.png: ef544e7c32690573c7055111573ed77e2e9c63312bf66e5bf151fde4d9130e76,
+  calib.txt: 6ab1dd129511abbc1eec2851f8714ada66c96166dd99a7b82622ad1c3f6767d6, depth_2/000000.png: ef544e7c32690573c7055111573ed77e2e9c63312bf66e5bf151fde4d9130e76,
   depth_2/000001.png: 201674863ddf6388156beafad4f2d3a6b96b74915ee98300e3d3773017b5896a, depth_2/000002.png: c42b35104b8d73003c24e246aa939c414be0e03d95af5c3aa24174c64a2b72e9,
   depth_2/000003.png: 6b69ad270a3216fce659b08b53b2169eee2163dcab5d1fe43ac28bdd1411775c, depth_2/000004.png: 961d4e24895c49fbcbf72ec187a2bcec0e65518f00df10b206113047c70e3463,
   image_2/000000.png: df4466f7337d8a2646003721f8f28373e081d3098724ffcef564e5c2bea52e86, image_2/000001.png: 02a533b38b5c035f354013f3cc5e2e8ab3c90b9b92ecc234e979f056228721ca,
@@ -109,4 +112,4 @@ sha256: {background_2/000000.png: f12db40d9f13d2c57e3985be3461383df3bd13c592bae2
   objects.txt: 4d5e2dd036fb3cae8f902cc52d20f07f3820d5b5d43a1dc466fbaf74680e052b, semantic_2/000000.png: 40d68ef8b89c239c540346b96821d57ec89977669e4fd57dff9c0e50f80542d0,
   semantic_2/000001.png: c04b67e3bf820c16eaba07ab845165c1e84e9ae7d879974a0d804d295bbb5f48, semantic_2/000002.png: 9d3d70b6869690549e7b5123cfa778f447cdf3b2a0e2b60735e45bee38ba68ca,
   semantic_2/000003.png: b9f24a8bf263674d4bb7cd3999511babef5ec53f231efc7ab769f281d2895197, semantic_2/000004.png: 94de769e5609efc2b6cd3528ac9b7a38b1276566e625783ed31fd6dcd1c261fe,
-  times.txt: 68630956d07e51e157a0231854060a215a09550b61a37609632069bfb9aa2738, ../../poses/00.txt: 255ce6fef7efd954a6c2466c5cfdcf1d710ba9f70ca9cfdde5032db3259c9eb0}
+  times.txt: 68630956d07e51e157a0231854060a215a09550b61a37609632069bfb9aa2738, ../../poses/00.txt: 4eade6bb4cff51eef612ee7b110a93c89c4eef10d15e5776faa0164eb4c3ece0}

@@ -3,8 +3,8 @@ seed: 7
 preset: suburb
 sequence: '00'
 fps: 10.0
-camera: {width: 310, height: 94, fx: 179.5691861402095, fy: 179.714, cx: 151.67588074133764, cy: 46.303925,
-  baseline_m: 0.54, height_m: 1.65, forward_m: 0.8}
+camera: {width: 310, height: 94, fx: 179.56918614, fy: 179.714, cx: 151.675880741, cy: 46.303925, baseline_m: 0.54,
+  height_m: 1.65, forward_m: 0.8}
 gl: osmesa
 stereo: true
 scene:
@@ -28,7 +28,7 @@ scene:
   name: suburb
   seed: 7
   min_route_length_m: 218.0
-  route_length_m: 1184.766041505187
+  route_length_m: 1184.76604151
   triangles: 89606
   loop_mean_radius_m: 185.0
   side_streets_built: 7
@@ -42,21 +42,21 @@ simulation:
     antiroll_rear_n_per_m: 8000.0, tyre_friction: 1.0, tyre_solref_timeconst_s: 0.01, wheel_bearing_damping_nms: 0.05,
     max_steer_rad: 0.61, steer_kp_nm_per_rad: 4000.0, steer_kv_nms_per_rad: 120.0, drive: rear, max_drive_torque_nm: 1600.0,
     max_power_w: 80000.0, max_brake_torque_nm: 6000.0, brake_front_share: 0.65, brake_kv_nms_per_rad: 4000.0,
-    drag_area_m2: 0.65, rolling_resistance: 0.012, length_m: 4.5, width_m: 1.8, height_m: 1.45, corner_sprung_mass_front_kg: 372.22222222222223,
-    spring_rate_front_n_per_m: 26781.171542355973, damper_rate_front_ns_per_m: 2210.1104318004195, spring_ref_front_m: -0.1363457903335163,
-    corner_sprung_mass_rear_kg: 297.77777777777777, spring_rate_rear_n_per_m: 26450.539794919478, damper_rate_rear_ns_per_m: 1964.542606044817,
-    spring_ref_rear_m: -0.11044009017014819, sprung_mass_kg: 1340.0, cg_to_rear_axle_m: 1.5000000000000002}
+    drag_area_m2: 0.65, rolling_resistance: 0.012, length_m: 4.5, width_m: 1.8, height_m: 1.45, corner_sprung_mass_front_kg: 372.222222222,
+    spring_rate_front_n_per_m: 26781.1715424, damper_rate_front_ns_per_m: 2210.1104318, spring_ref_front_m: -0.136345790334,
+    corner_sprung_mass_rear_kg: 297.777777778, spring_rate_rear_n_per_m: 26450.5397949, damper_rate_rear_ns_per_m: 1964.54260604,
+    spring_ref_rear_m: -0.11044009017, sprung_mass_kg: 1340.0, cg_to_rear_axle_m: 1.5}
   controller: {lookahead_min_m: 3.0, lookahead_time_s: 0.45, lookahead_max_m: 15.0, steer_rate_max_rad_s: 0.6,
     speed_kp_per_s: 1.2, speed_ki_per_s2: 0.3, speed_integral_max_mps: 3.0, speed_preview_s: 0.3, curvature_smoothing_m: 2.0,
     profile_step_m: 0.5, curve_window_m: 4.0}
-  driver: {cruise_factor: 0.8087451884379945, lat_accel_max_mps2: 2.079253082559936, accel_mps2: 1.0422605417461719,
-    decel_mps2: 2.1386838789301077, initial_speed_mps: 0.0, start_s_m: 0.0, stop_margin_m: 2.0}
+  driver: {cruise_factor: 0.808745188438, lat_accel_max_mps2: 2.07925308256, accel_mps2: 1.04226054175,
+    decel_mps2: 2.13868387893, initial_speed_mps: 0.0, start_s_m: 0.0, stop_margin_m: 2.0}
   seed: 7
   body_frame:
-    origin_in_chassis_m: [1.1077518415447685e-05, 2.842170943040401e-14, -0.5494517133499724]
-    rest_height_of_chassis_cg_m: 0.5494517134616393
+    origin_in_chassis_m: [1.10775184154e-05, 0.0, -0.54945171335]
+    rest_height_of_chassis_cg_m: 0.549451713462
     note: x forward, y left, z up; origin on the ground below the chassis centre of mass at rest
-  route: {closed: true, points: 2370, length_m: 1184.7660415051878, laps_unrolled: 2, planned_max_speed_mps: 8.977071591661739}
+  route: {closed: true, points: 2370, length_m: 1184.76604151, laps_unrolled: 2, planned_max_speed_mps: 8.97707159166}
 traffic:
   level: 25.0
   requested: {vehicles: 18, pedestrians: 15}
@@ -77,8 +77,11 @@ traffic:
 weather: {kind: clear, density: 0.0}
 random_streams: numpy SeedSequence([seed, crc32(name)]) for scene, route, ego, traffic, weather
 pose_convention: left camera (image_2) to frame-0 camera, row-major 3x4, x right y down z forward
-up_in_pose_frame: [3.762286758781115e-21, -1.0, 1.4760610396480946e-21]
+up_in_pose_frame: [0.0, -1.0, 0.0]
 pixel_convention: pixel (u, v) is the ray K^-1 (u, v, 1); integer u, v are pixel centres
+provenance: {vogen: 0.1.0, python: 3.11.7, machine: x86_64, numpy: 2.4.6, mujoco: 4.1.0, pyrender: 0.1.45,
+  pyopengl: 3.1.10, opencv: 5.1.0.95, numba: 0.68.1, trimesh: 5.2.5, scipy: 1.17.1, colour_science: 0.4.7,
+  gl_renderer: 'llvmpipe (LLVM 15.0.6, 256 bits); 4.5 (Core Profile) Mesa 22.3.6'}
 frames: 5
 encodings: {image_2: png rgb8 sRGB, image_3: png rgb8 sRGB, depth_2: 'png uint16 z-depth metres*256, 0
     = no depth', instance_2: 'png uint16 instance id, 0 = stuff, stable across frames', semantic_2: 'png
@@ -91,7 +94,7 @@ sha256: {background_2/000000.png: 86a9409a616a283b5ac58e6f6f2bca579c0be687b67dac
   background_2/000004.png: ba8d472e1bd40dc684d0e3c83f8df9ec031df72783b8d3f408695c2a795de5d1, background_depth_2/000000.png: 7e58831bf4559295df8c22559eb430a6610da49900ce30eecf1858c174126c91,
   background_depth_2/000001.png: dd32410f75c7815c1b114672302e8f861dd11de6ab5f716b61c0e345cfe20e24, background_depth_2/000002.png: 8af2d573eb010ecd5d60d3db5f376c2f808a9016923d04e32d3a93cb911a6081,
   background_depth_2/000003.png: 1f885f395df8ad0c5736648746cf5df021410c4099617b6330643e4c2a8142c6, background_depth_2/000004.png: e22c1ff79165fa1c3e724edeff0c453208ef41420f9adb6ef82c9d04eb5b3987,
-  calib.txt: 4de16084a2ac9c5fd8bc6d7175d56c3f06ef7e34b3952c07132a4aa3b9ae2246, depth_2/000000.png: fae38f7e2ca9ce39a4b883a770b9bbab8a188d262b6349a84afc8f406d705715,
+  calib.txt: 6ab1dd129511abbc1eec2851f8714ada66c96166dd99a7b82622ad1c3f6767d6, depth_2/000000.png: fae38f7e2ca9ce39a4b883a770b9bbab8a188d262b6349a84afc8f406d705715,
   depth_2/000001.png: 4e67619fa820eb27699bf57a7f25249b4e9a7d93a93265152b95a7653a40d422, depth_2/000002.png: 079e2313e17308c9c4cfb0b12c3ea4a35354961078a61de65bcadc108e684ba4,
   depth_2/000003.png: 03f4cf1a4b66a12ce75c95c6d85224f4550dde5a7057ec6662754ac33cbe05a8, depth_2/000004.png: f6018712ac1cb0839c7a1f5d36086c25157427282bd3d2a2262430ff3c87002e,
   image_2/000000.png: c20ce7d6baa1deb5967f55b2a6d7ba17fafed9b1d73be79d3f4643c989256367, image_2/000001.png: e8255d6e2b8ee125cf592d02e81d5e9f32e0df8f67c4c171009b2f42af588778,
@@ -107,4 +110,4 @@ sha256: {background_2/000000.png: 86a9409a616a283b5ac58e6f6f2bca579c0be687b67dac
   objects.txt: e13a262bad9e09127d27fcbb07a6db8820b5351dcf29c33497e78c25b1d23e03, semantic_2/000000.png: bfae385885c08a1783654fcf485e685cbb8726f8af523a7320385b23587d883e,
   semantic_2/000001.png: 364296426fa778e33b75b04dee4b492c9cc7c15738f5cf8838edd66f42f29b9d, semantic_2/000002.png: a7ff710e7f147ed692406266ef88677bde6bc53d97f2b5c62b2001d75cb78de1,
   semantic_2/000003.png: 8f61667a2459e2fc8f058c2c69bb3634f880d78d8650691c46572731b715fdde, semantic_2/000004.png: 6f26486cd629ecd2fc33fb01a69cb3dc183918908bd8423e90cb408a1ede4aa3,
-  times.txt: 68630956d07e51e157a0231854060a215a09550b61a37609632069bfb9aa2738, ../../poses/00.txt: 39df5cdffcea9788949235e3edd09a97316592d38ad65892075ea76d8f11ceae}
+  times.txt: 68630956d07e51e157a0231854060a215a09550b61a37609632069bfb9aa2738, ../../poses/00.txt: c4230aadd38c48f5e18019d5b70748be9e75f5d946ab8ada64d8cb00248477be}
