@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import sys
 import time
 from pathlib import Path
 
@@ -23,6 +24,7 @@ import numpy as np
 from vo.inpaint.base import NEEDS_CKPT, Frame, InpaintError, METHODS, get_inpainter
 from vo.inpaint.data import open_sequence, read_depth, read_image
 from vo.inpaint.masks import FolderMaskSource, SegNetMaskSource, SemanticMaskSource, dilate
+from vo import kitti
 from vo.kitti import sha256_file
 
 OUT_FOLDER = "inpainted_2"
@@ -230,8 +232,6 @@ def _record_in_meta(seq_dir: Path, meta: dict, hashes: dict, record: dict, timin
     """Record the method and the new files' sha256 in vogen.yaml (atomically).  The run's wall time
     goes under the top-level `timing:` key, apart from the data's description: it differs from run to
     run, and tools that compare datasets (regress, determinism checks) ignore `timing`."""
-    import yaml
-
     meta_p = seq_dir / "vogen.yaml"
     meta = dict(meta)
     enc = dict(meta.get("encodings", {}))
@@ -241,11 +241,13 @@ def _record_in_meta(seq_dir: Path, meta: dict, hashes: dict, record: dict, timin
     sha.update(hashes)
     meta["sha256"] = {k: sha[k] for k in sorted(sha)}
     meta["inpainting"] = record
+    if "torch" in sys.modules:   # a learned method ran: its torch goes with the other versions
+        meta["provenance"] = {**dict(meta.get("provenance") or {}), "torch": str(sys.modules["torch"].__version__)}
     old_timing = meta.pop("timing", None)                 # kept last in the file, after the description
     meta["timing"] = {**(old_timing if isinstance(old_timing, dict) else {}), **timing}
     tmp = seq_dir / ".vogen.yaml.inpaint.tmp"
     try:
-        tmp.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None, width=100), encoding="utf-8")
+        tmp.write_text(kitti.dump_metadata(meta), encoding="utf-8")
         os.replace(tmp, meta_p)
     except OSError as e:
         tmp.unlink(missing_ok=True)
