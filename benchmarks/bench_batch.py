@@ -44,13 +44,12 @@ def run(plan: Path, engine: str, workers: int) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         cpu0 = children_cpu()
         t0 = time.perf_counter()
-        s = run_batch(str(plan), str(Path(tmp) / "data"), engine=engine, workers=workers, progress=False,
-                      echo=lambda _: None)
+        s = run_batch(str(plan), str(Path(tmp) / "data"), engine=engine, workers=workers)
         wall = time.perf_counter() - t0
         cpu = children_cpu() - cpu0
-    return {"engine": engine, "workers": workers, "wall_s": wall, "jobs": s["jobs"], "frames": s["frames"],
-            "jobs_per_h": s["jobs"] / wall * 3600, "frames_per_s": s["frames"] / wall,
-            "job_s_mean": sum(s["job_seconds"]) / len(s["job_seconds"]), "workers_cpu_s": cpu}
+    return {"engine": engine, "workers": workers, "wall_s": wall, "jobs": s.jobs, "frames": s.frames,
+            "jobs_per_h": s.jobs / wall * 3600, "frames_per_s": s.frames / wall,
+            "job_s_mean": sum(s.job_seconds) / len(s.job_seconds), "workers_cpu_s": cpu}
 
 
 def in_process(plan: Path) -> dict:

@@ -138,7 +138,7 @@ def main():
     from vo.deepvo.data import parse_img_size
     from vo.deepvo.predict import predict_sequence
     from vo.deepvo.train import TrainOptions, train
-    from vo.kitti import read_poses
+    from vo.dataset.kitti import read_poses
     from vo.tools.classic_cli import run_on_sequence
 
     run = Path(a.run or cache / f"run_{a.train_minutes:g}m")

@@ -27,7 +27,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from vo.eval import Trajectory, evaluate  # noqa: E402
-from vo.kitti import read_poses  # noqa: E402
+from vo.dataset.kitti import read_poses  # noqa: E402
 
 STATS = ("rmse", "mean", "median", "std", "min", "max", "sse")
 

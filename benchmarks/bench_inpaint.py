@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from vo.dataset.layout import META_FILE
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 FFC_OPTIONS: dict = {}          # set from --ffc-flip
@@ -32,7 +34,7 @@ FFC_OPTIONS: dict = {}          # set from --ffc-flip
 def render(cache: Path, seed: int, frames: int, w: int, h: int, traffic: int | None) -> Path:
     seq = f"{seed % 100:02d}"
     out = cache / (f"seed{seed}_{w}x{h}_{frames}" + (f"_t{traffic}" if traffic is not None else ""))
-    if (out / "sequences" / seq / "vogen.yaml").is_file():
+    if (out / "sequences" / seq / META_FILE).is_file():
         return out
     cmd = [sys.executable, "-m", "generator.cli", "render", "--preset", "town", "--seed", str(seed), "--frames",
            str(frames), "--width", str(w), "--height", str(h), "--sequence", seq, "--out", str(out),
@@ -44,9 +46,9 @@ def render(cache: Path, seed: int, frames: int, w: int, h: int, traffic: int | N
 
 
 def load(root: Path, seed: int):
-    from vo.inpaint.data import load_frames, open_sequence, read_depth, read_mask
+    from vo.inpaint.data import load_frames, load_inputs, read_depth, read_mask
 
-    info = open_sequence(root, f"{seed % 100:02d}")
+    info = load_inputs(root, f"{seed % 100:02d}")
     d = {"info": info, "image": load_frames(info, "image_2"), "depth": load_frames(info, "depth_2", read_depth),
          "background": load_frames(info, "background_2"),
          "bg_depth": load_frames(info, "background_depth_2", read_depth)}

@@ -24,15 +24,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def load(src: Path, frames: int):
-    import yaml
-
     from generator.weather.composite import read_png
-    from generator.writer import decode_depth
-    from vo import kitti
+    from vo.dataset.encodings import decode_depth
+    from vo.dataset.sequence import open_sequence
 
-    seq = src / "sequences" / "00"
-    meta = yaml.safe_load((seq / "vogen.yaml").read_text())
-    poses = kitti.read_poses(src / "poses" / "00.txt")
+    sq = open_sequence(src, "00", require_meta=True)
+    seq, meta = sq.dir, sq.meta
+    poses = sq.read_poses()
     n = min(frames, int(meta["frames"]))
     out = []
     for k in range(int(meta["frames"]) - n, int(meta["frames"])):  # the last frames: the car is moving
@@ -44,7 +42,7 @@ def load(src: Path, frames: int):
 
 
 def weather_runner(meta, poses, text, density):
-    from generator.weather.composite import build_spec
+    from generator.weather.spec import build_spec
     from generator.weather.sequence import SequenceWeather
 
     spec = build_spec(text, density, seed=int(meta["seed"]))

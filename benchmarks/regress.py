@@ -32,6 +32,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from vo.dataset.meta import parse_meta
+
 FROZEN_DIR = Path(__file__).resolve().parent / "frozen"
 CASE_KEYS = {"name", "preset", "seed", "frames", "width", "height", "options"}
 
@@ -218,7 +220,7 @@ def classify(rel: str, ref: Path, new: Path) -> FileChange:
         return FileChange(rel, "changed", detail="not text")
     if rel.endswith(".yaml"):
         try:
-            ok, why = _meta_within(yaml.safe_load(ta), yaml.safe_load(tb))
+            ok, why = _meta_within(parse_meta(ta), parse_meta(tb))
         except yaml.YAMLError as e:
             ok, why = False, f"unreadable YAML ({str(e).splitlines()[0]})"
     else:

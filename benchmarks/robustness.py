@@ -39,14 +39,17 @@ from pathlib import Path
 
 import yaml
 
+from vo.dataset.errors import VogenError
+from vo.dataset.layout import META_FILE
+
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "robustness.yaml"
 WORLD_KEYS = ("traffic", "road_roughness")      # conditions that need their own render
 WEATHER_KEYS = ("weather", "density")
 WEATHER_KINDS = ("clear", "fog", "rain", "night", "motion-blur")
 
 
-class GridError(Exception):
-    pass
+class GridError(VogenError):
+    """A robustness grid config or run that cannot go on (one line)."""
 
 
 @dataclass
@@ -204,7 +207,7 @@ class Grid:
     def render(self, seq: dict, world: dict) -> Path:
         params = {**self.cfg["render"], **seq, **world}
         root = self.cache / "render" / _key(params)
-        if not (root / "sequences" / "00" / "vogen.yaml").is_file():
+        if not (root / "sequences" / "00" / META_FILE).is_file():
             if root.exists():
                 shutil.rmtree(root)
             args = [_flag(k, v) for k, v in params.items()]
@@ -217,7 +220,7 @@ class Grid:
         if not cond.weather:
             return src
         root = self.cache / "weather" / _key([src.name, cond.weather, cond.density])
-        if not (root / "sequences" / "00" / "vogen.yaml").is_file():
+        if not (root / "sequences" / "00" / META_FILE).is_file():
             if root.exists():
                 shutil.rmtree(root)
             self._run("weather", f"{self.vogen} weather {shlex.quote(str(src))} --sequence 00 "
@@ -227,7 +230,7 @@ class Grid:
 
     def inpaint(self, data: Path, method: str, extra: str = "") -> Path:
         root = self.cache / "inpaint" / _key([data.name, data.parent.name, method, extra])
-        if not (root / "sequences" / "00" / "vogen.yaml").is_file():
+        if not (root / "sequences" / "00" / META_FILE).is_file():
             if root.exists():
                 shutil.rmtree(root)
             shutil.copytree(data, root)
@@ -263,7 +266,7 @@ class Grid:
     def run(self) -> list[dict]:
         from tqdm import tqdm
 
-        from vo import kitti
+        from vo.dataset import kitti
         from vo.eval import EvalError, Trajectory, evaluate
 
         conds, systems = self.cfg["conditions"], self.cfg["systems"]
@@ -279,7 +282,7 @@ class Grid:
         rows = []
         clean_est: dict = {}     # (sequence, system) -> the estimate on the clean condition
         total = len(self.cfg["sequences"]) * len(conds) * len(ready)
-        from generator.progress import bars_enabled
+        from vo.progress import bars_enabled
 
         bar = tqdm(total=total, desc="robustness grid", unit="run", file=sys.stderr,
                    disable=not bars_enabled(self.progress))
@@ -453,7 +456,7 @@ def _plots(rows: list[dict], out: Path) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from vo import kitti
+    from vo.dataset import kitti
 
     systems = sorted({r["system"] for r in rows})
 

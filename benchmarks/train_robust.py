@@ -23,12 +23,15 @@ from pathlib import Path
 
 import yaml
 
+from vo.dataset.errors import VogenError
+from vo.dataset.layout import META_FILE
+
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "train_robust.yaml"
 DEFAULT_OUT = Path("runs/robust-deepvo")
 
 
-class TrainRobustError(Exception):
-    pass
+class TrainRobustError(VogenError):
+    """The robust-training recipe cannot go on (one line)."""
 
 
 def load_config(path: Path) -> dict:
@@ -95,7 +98,7 @@ def train_robust(config: Path, out: Path, echo=print, quiet: bool = False) -> di
     t0 = time.perf_counter()
     method = str(cfg["inpaint"].get("method", "reproject+telea"))
     extra = _options({k: v for k, v in cfg["inpaint"].items() if k != "method"})
-    seqs = sorted(p.name for p in (data / "sequences").iterdir() if (p / "vogen.yaml").is_file())
+    seqs = sorted(p.name for p in (data / "sequences").iterdir() if (p / META_FILE).is_file())
     wanted = set(train_arg.split(",")) | set((val_arg or "").split(",")) - {""}
     for i, seq in enumerate(s for s in seqs if s in wanted):
         marker = data / "sequences" / seq / "inpainted_2.json"

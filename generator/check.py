@@ -1,11 +1,14 @@
 """`vogen check`: verify a rendered dataset against its own `vogen.yaml`."""
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
+import cv2
 import numpy as np
-import yaml
+from vo.dataset import kitti
+from vo.dataset.errors import DatasetError
+from vo.dataset.layout import META_FILE, SEQUENCE_RE
+from vo.dataset.meta import read_meta, resolve_relative, verify_hashes
 
 from generator.errors import UserError
 
@@ -25,22 +28,17 @@ def _kind(encoding: str):
 
 def check_sequence(seq_dir: Path, deep: bool = True) -> list[str]:
     """Problems found in one sequence folder (empty list = valid)."""
-    import cv2
-
-    from vo import kitti
-
     problems: list[str] = []
-    meta_path = seq_dir / "vogen.yaml"
-    if not meta_path.is_file():
-        return [f"{seq_dir}: no vogen.yaml (incomplete or not a vogen sequence)"]
     try:
-        meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
+        meta = read_meta(seq_dir, required=("frames", "encodings", "sha256", "camera"))
         frames = int(meta["frames"])
         encodings = dict(meta["encodings"])
         hashes = dict(meta["sha256"])
         cam = meta["camera"]
-    except (yaml.YAMLError, KeyError, TypeError, ValueError) as e:
-        return [f"{meta_path}: unreadable metadata ({e})"]
+    except DatasetError as e:
+        return [str(e)]
+    except (TypeError, ValueError) as e:
+        return [f"{seq_dir / META_FILE}: unreadable metadata ({e})"]
 
     for folder, encoding in encodings.items():
         d = seq_dir / folder
@@ -61,7 +59,7 @@ def check_sequence(seq_dir: Path, deep: bool = True) -> list[str]:
                 problems.append(f"{d / name}: {img.shape} {img.dtype}, expected "
                                 f"{cam['height']}x{cam['width']}x{channels} {np.dtype(dtype).name}")
 
-    problems += kitti.verify_hashes(seq_dir, hashes)
+    problems += verify_hashes(seq_dir, hashes)
 
     try:
         calib = kitti.read_calib(seq_dir / "calib.txt")
@@ -80,7 +78,7 @@ def check_sequence(seq_dir: Path, deep: bool = True) -> list[str]:
     except (OSError, kitti.KittiFormatError) as e:
         problems.append(f"times.txt: {e}")
     try:
-        poses = kitti.read_poses((seq_dir / meta.get("poses_file", "")).resolve())
+        poses = kitti.read_poses(resolve_relative(seq_dir, meta.get("poses_file", "")))
         if len(poses) != frames:
             problems.append(f"poses: {len(poses)} poses for {frames} frames")
         if not np.allclose(poses[0], np.eye(4), atol=1e-9):
@@ -109,7 +107,7 @@ def check_dataset(root: str, sequence: str | None = None, repair: bool = False) 
     seq_root = root_p / "sequences"
     if not seq_root.is_dir():
         raise UserError(f"{root} is not a KITTI-layout dataset (no sequences/ folder)")
-    if sequence is not None and not re.fullmatch(r"[0-9]{2,4}", sequence):
+    if sequence is not None and not SEQUENCE_RE.fullmatch(sequence):
         raise UserError(f"--sequence must be 2 to 4 digits (KITTI style, e.g. 00), got {sequence!r}")
     lines: list[str] = []
     bad = 0
@@ -128,7 +126,7 @@ def check_dataset(root: str, sequence: str | None = None, repair: bool = False) 
         if not seqs and not leftovers:
             raise UserError(f"{root} has no sequence {sequence!r}")
     else:
-        seqs = sorted(p for p in seq_root.iterdir() if p.is_dir() and re.fullmatch(r"[0-9]{2,4}", p.name))
+        seqs = sorted(p for p in seq_root.iterdir() if p.is_dir() and SEQUENCE_RE.fullmatch(p.name))
     index = root_p / "index.csv"
     if index.is_file() and sequence is None:   # a `vogen batch` folder: every planned sequence
         try:
@@ -136,7 +134,7 @@ def check_dataset(root: str, sequence: str | None = None, repair: bool = False) 
                 planned = [row["sequence"] for row in csv.DictReader(f)]
         except (OSError, KeyError, csv.Error, UnicodeDecodeError) as e:
             raise UserError(f"{index}: unreadable batch index ({e})") from None
-        missing = [n for n in planned if not (seq_root / n / "vogen.yaml").is_file()]
+        missing = [n for n in planned if not (seq_root / n / META_FILE).is_file()]
         if missing:
             bad += 1
             lines.append(f"{index}: {len(missing)} of {len(planned)} planned sequences are not complete "
@@ -150,17 +148,6 @@ def check_dataset(root: str, sequence: str | None = None, repair: bool = False) 
             lines.append(f"{seq.name}: {len(problems)} problem(s)")
             lines += [f"  {p}" for p in problems]
         else:
-            meta = yaml.safe_load((seq / "vogen.yaml").read_text(encoding="utf-8"))
+            meta = read_meta(seq)
             lines.append(f"{seq.name}: ok ({meta['frames']} frames, {len(meta['sha256'])} files verified)")
     return lines, bad == 0
-
-
-def check_dataset_cli(root: str, sequence: str | None, repair: bool = False) -> None:
-    import sys
-
-    import click
-
-    lines, ok = check_dataset(root, sequence, repair)
-    for line in lines:
-        click.echo(line)
-    sys.exit(0 if ok else 1)

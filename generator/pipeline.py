@@ -13,7 +13,9 @@ import numpy as np
 from generator import __version__
 from generator.errors import UserError
 from generator.provenance import provenance
-from vo.kitti import round_metadata as kitti_round
+from generator.weather.spec import build_spec
+from generator.writer import prepare_output
+from vo.dataset.meta import round_metadata as kitti_round
 
 # KITTI odometry sequence 00, P2 (the left colour camera), at 1241 x 376.
 KITTI_WIDTH, KITTI_HEIGHT = 1241, 376
@@ -43,7 +45,7 @@ class RenderOptions:
     stereo: bool = True
     weather: str = "clear"
     density: float = 0.0
-    weather_options: dict = field(default_factory=dict)  # see generator.weather.composite.build_spec
+    weather_options: dict = field(default_factory=dict)  # see generator.weather.spec.build_spec
     traffic: float | str | None = None   # 0..100; None = the preset's default (generator.traffic)
     road_roughness: float | str = 0.0    # 0..100; 0 = smooth road
     mask_parked: bool = False            # parked cars into mask_2 too
@@ -159,40 +161,7 @@ def _percent(flag: str, value) -> float:
 
 
 def weather_spec(o: RenderOptions):
-    from generator.weather.composite import build_spec
-
     return build_spec(o.weather, o.density, seed=o.seed, **o.weather_options)
-
-
-def prepare_output(o: RenderOptions) -> Path:
-    """Check OUT before anything is rendered: a folder, writable, not held by a running batch (unless
-    this render is that batch's own), and what an interrupted earlier write of the sequence left is
-    repaired first (see generator.writer.recover_interrupted)."""
-    from generator.writer import batch_lock_held, recover_interrupted
-
-    root = Path(o.out_dir)
-    if root.exists() and not root.is_dir():
-        raise UserError(f"output {root} exists and is not a folder")
-    if not getattr(o, "inside_batch", False) and batch_lock_held(root):
-        raise UserError(f"a running vogen batch is writing to {root}; wait for it or choose another --out")
-    try:
-        for line in recover_interrupted(root, o.sequence):
-            print(f"vogen: note: {root}: {line}", file=sys.stderr)
-    except OSError as e:
-        raise UserError(f"{root}: cannot repair an interrupted write of sequence {o.sequence}: "
-                        f"{e.strerror or e}") from None
-    seq_dir = root / "sequences" / o.sequence
-    if (seq_dir.exists() or (root / "poses" / f"{o.sequence}.txt").exists()) and not o.overwrite:
-        raise UserError(f"{root} already holds sequence {o.sequence}; pass --overwrite to replace it "
-                        f"or choose another --sequence/--out")
-    try:
-        (root / "sequences").mkdir(parents=True, exist_ok=True)
-        probe = root / "sequences" / f".write-test-{os.getpid()}"
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as e:
-        raise UserError(f"cannot write to output folder {root}: {e.strerror or e}") from None
-    return root
 
 
 def camera_rig(camera: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -235,13 +204,17 @@ def resolve_inputs(o: RenderOptions, check_gl: bool = True) -> dict:
     return preset
 
 
-def render_sequence(o: RenderOptions) -> Path:
-    """Render one sequence; returns its folder. Raises UserError on bad input."""
+def render_sequence(o: RenderOptions, on_frame=None) -> Path:
+    """Render one sequence; returns its folder. Raises UserError on bad input.
+
+    `on_frame(k, total)`, when given, is called after frame k (0-based) of `total` has been handed to
+    the writer. The bar on stderr is drawn when o.progress is on (TQDM_DISABLE silences it), with or
+    without `on_frame`."""
     preset = resolve_inputs(o)  # before any folder is made: a refused run writes nothing
     made = [d for d in (Path(o.out_dir), Path(o.out_dir) / "sequences") if not d.exists()]
-    root = prepare_output(o)
+    root = prepare_output(o.out_dir, o.sequence, o.overwrite, o.inside_batch)
     try:
-        return _render_into(o, preset, root)
+        return _render_into(o, preset, root, on_frame)
     except BaseException:
         # the writer has removed what it staged; the folders made for it go too (when empty), so a
         # failed first render leaves no empty OUT/sequences behind
@@ -253,7 +226,7 @@ def render_sequence(o: RenderOptions) -> Path:
         raise
 
 
-def _render_into(o: RenderOptions, preset: dict, root: Path) -> Path:
+def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> Path:
     """The render itself, into the checked output root (see render_sequence)."""
     # Rounded as vogen.yaml writes them, before use: `vogen weather` reads these back, and must see
     # the very numbers the direct render used.
@@ -265,7 +238,7 @@ def _render_into(o: RenderOptions, preset: dict, root: Path) -> Path:
     from generator.traffic import TrafficInputError
     from generator.writer import SequenceWriter
     from scenes.build import build_world
-    from vo import kitti
+    from vo.dataset import kitti
 
     times = o.stage_times
     t0 = time.perf_counter()
@@ -300,7 +273,7 @@ def _render_into(o: RenderOptions, preset: dict, root: Path) -> Path:
     wx = None
     if spec.active:
         from generator.weather.sequence import SequenceWeather, roundtrip_poses
-        from generator.writer import decode_depth, encode_depth
+        from vo.dataset.encodings import decode_depth, encode_depth
 
         # exactly what `vogen weather` reads back: the written poses, the decoded depth PNGs
         wx = SequenceWeather(spec, camera, roundtrip_poses(poses), o.fps, world.params["sky_color"], up0,
@@ -329,7 +302,8 @@ def _render_into(o: RenderOptions, preset: dict, root: Path) -> Path:
     times["render"] = 0.0
     times["write_wait"] = 0.0
     try:
-        bar = _progress(o.frames, o.progress, f"render {o.preset} seed {o.seed}")
+        # no bar object at all without progress (a batch worker reports through on_frame instead)
+        bar = _progress(o.frames, o.progress, f"render {o.preset} seed {o.seed}") if o.progress else None
         for k in range(o.frames):
             t0 = time.perf_counter()
             right = T_world_cam[k] @ T_left_right if o.stereo else None
@@ -349,8 +323,12 @@ def _render_into(o: RenderOptions, preset: dict, root: Path) -> Path:
             times["write_wait"] += t2 - t1
             if k in preview_at:
                 rows.append(preview_row(frame))
-            bar.update(1)
-        bar.close()
+            if bar is not None:
+                bar.update(1)
+            if on_frame is not None:
+                on_frame(k, o.frames)
+        if bar is not None:
+            bar.close()
         t0 = time.perf_counter()
         writer.flush()
         writer.write_file("objects.txt", ("\n".join(objects_txt) + "\n").encode("ascii"))
@@ -395,20 +373,10 @@ def _objects_header() -> str:
 
 
 def _object_lines(k, traffic, world, T_world_cam, K, instance) -> list[str]:
-    from generator.traffic import object_lines, parked_cars
+    from generator.traffic import object_lines, parked_objects
 
-    if traffic is not None:
-        objs = traffic.objects(k)
-    else:
-        objs = [(i, "car", False, x, y, z0, yaw, L, W, H) for (i, x, y, yaw, L, W, H, z0) in
-                _parked_cache(world, parked_cars)]
+    objs = traffic.objects(k) if traffic is not None else parked_objects(world)
     return object_lines(k, objs, T_world_cam, K, instance)
-
-
-def _parked_cache(world, fn):
-    if not hasattr(world, "_parked_cars"):
-        world._parked_cars = fn(world)
-    return world._parked_cars
 
 
 def _traffic_meta(traffic, o) -> dict:
@@ -422,16 +390,7 @@ def _traffic_meta(traffic, o) -> dict:
 def _progress(total: int, enabled: bool, desc: str):
     from tqdm import tqdm
 
-    from generator.progress import bars_enabled
+    from vo.progress import bars_enabled
 
     return tqdm(total=total, desc=desc, unit="frame", disable=not bars_enabled(enabled), file=sys.stderr,
                 dynamic_ncols=True)
-
-
-def render_sequence_cli(**kwargs) -> None:
-    o = RenderOptions(**kwargs)
-    out = render_sequence(o)
-    import click
-
-    click.echo(f"wrote {o.frames} frames to {out}" + (f" (preview: {out / 'preview.png'})"
-                                                      if o.preview else ""))

@@ -33,7 +33,7 @@ def provenance(gl_renderer: str | None = None) -> dict:
         if v is not None:
             out[key] = v
     if "torch" in sys.modules:
-        out["torch"] = _version("torch") or getattr(sys.modules["torch"], "__version__", "unknown")
+        out["torch"] = _version("torch") or str(getattr(sys.modules["torch"], "__version__", "unknown"))
     if gl_renderer:
         out["gl_renderer"] = gl_renderer
     return out

@@ -13,18 +13,25 @@ shader costs about 3x more per frame).
 
 The static background of a frame is the same camera with every dynamic actor hidden; when no dynamic
 actor is in view of the camera it is, by construction, identical to the frame and is not re-rendered.
+
+What this needs inside pyrender (fixed draw order, single-sample and colour-only framebuffers, the
+rectangle readback, context teardown) is in generator/pyrender_patches.py, with the version it is written
+against.
 """
 from __future__ import annotations
 
-import ctypes
 import ctypes.util
 import os
+import sys
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from generator.errors import UserError
+from generator.pyrender_patches import (ReadbackWindow, colour_only_renderer, delete_renderer, fixed_draw_order,
+                                        import_pyrender, install_readback_window, make_current,
+                                        single_sample_renderer, supports_framebuffers)
 from scenes.world import CITYSCAPES_TRAIN_IDS, Actor, MeshGroup, World
 
 SKY = CITYSCAPES_TRAIN_IDS["sky"]
@@ -48,51 +55,14 @@ def configure_gl(platform: str = "osmesa") -> None:
         raise UserError("the EGL library is missing: install it with 'apt-get install -y libegl1 libegl-mesa0'")
     os.environ["PYOPENGL_PLATFORM"] = platform
     if platform == "osmesa":
-        from OpenGL import osmesa
+        from OpenGL import osmesa  # only now: OpenGL reads PYOPENGL_PLATFORM at its first import
 
         if not hasattr(osmesa, "OSMesaCreateContextAttribs"):
             # pyrender 0.1.45 pins PyOpenGL 3.1.0, whose binding lacks this; a plain
             # `pip install -e .` puts that version back.
-            import sys
-
             raise UserError(f"PyOpenGL is too old for OSMesa rendering (pyrender's pin 3.1.0): run "
                             f"'{sys.executable} -m pip install PyOpenGL==3.1.10' (bash run.sh does)")
     _gl_platform = platform
-
-
-def _import_pyrender():
-    if _gl_platform is None:
-        configure_gl(os.environ.get("PYOPENGL_PLATFORM", "osmesa"))
-    if not hasattr(np, "infty"):
-        np.infty = np.inf  # pyrender 0.1.45 still uses np.infty, removed in NumPy 2
-    _stable_context_ids()
-    import pyrender
-
-    return pyrender
-
-
-def _stable_context_ids() -> None:
-    """Make PyOpenGL's context id hashable by value.
-
-    Under OSMesa/EGL, `OpenGL.contextdata.getContext()` returns a new ctypes pointer object on every
-    call, hashed by identity. pyrender keys its shader cache on it, so every draw compiled and leaked a
-    new shader program (about 10 MB and several ms per pass). Returning the pointer's address fixes both.
-    """
-    import OpenGL.contextdata as contextdata
-
-    if getattr(contextdata.getContext, "_vogen_stable", False):
-        return
-    original = contextdata.getContext
-
-    def get_context(context=None):
-        ctx = original(context)
-        try:
-            return ctypes.cast(ctx, ctypes.c_void_p).value or ctx
-        except (TypeError, ctypes.ArgumentError):
-            return ctx
-
-    get_context._vogen_stable = True
-    contextdata.getContext = get_context
 
 
 def encode_labels(semantic: np.ndarray, instance: np.ndarray) -> np.ndarray:
@@ -124,8 +94,10 @@ class Renderer:
     def __init__(self, width: int, height: int, fx: float, fy: float, cx: float, cy: float,
                  gl: str = "osmesa", znear: float = 0.1, zfar: float = 1000.0):
         configure_gl(gl)
-        self.pr = _import_pyrender()
+        self.pr = import_pyrender()
         self.camera = Camera(width, height, fx, fy, cx, cy, znear, zfar)
+        # the rectangle the passes draw and read back (both contexts; see render_frame)
+        self._window = ReadbackWindow()
         self._colour = self._make_context(msaa=True)
         self._label = self._make_context(msaa=False)
         self._actor_nodes: dict[int, tuple] = {}  # actor_id -> (colour node, label node) [unbatched]
@@ -137,7 +109,6 @@ class Renderer:
         self.batch_actors = True
         self._actors: dict[int, Actor] = {}
         self._actor_pose: dict[int, np.ndarray] = {}
-        self._actor_visible: dict[int, bool] = {}
         self._batch_nodes: dict[bool, list] = {True: [], False: []}   # dynamic? -> [(ctx, node)]
         self._batch_dirty = False
         self._tex_cache: dict = {}
@@ -149,95 +120,19 @@ class Renderer:
         pr = self.pr
         c = self.camera
         if msaa:
-            renderer = _colour_only_renderer(pr, c.width, c.height)
+            renderer = colour_only_renderer(pr, c.width, c.height)
         else:
-            renderer = _single_sample_renderer(pr, c.width, c.height)
+            renderer = single_sample_renderer(pr, c.width, c.height)
         scene = pr.Scene(bg_color=[0, 0, 0, 1], ambient_light=[1, 1, 1])
         # pyrender puts pixel centres at i + 0.5; KITTI/OpenCV put them at integer coordinates.
         # Shifting the principal point by half a pixel makes pixel (u, v) see the ray through
         # K^-1 (u, v, 1), the convention every consumer (warps, VO) assumes.
         cam = pr.IntrinsicsCamera(c.fx, c.fy, c.cx + 0.5, c.cy + 0.5, znear=c.znear, zfar=c.zfar)
         cam_node = scene.add(cam, pose=np.eye(4))
-        order: list = []  # mesh nodes in insertion order
-        # pyrender draws nodes in the order of a set (memory addresses), so where two surfaces tie in
-        # depth the winner changed from one process to the next. A fixed order makes renders
-        # byte-identical across runs.
-        renderer._renderer._sorted_mesh_nodes = lambda _scene: order
-        ctx = {"renderer": renderer, "scene": scene, "cam": cam_node, "order": order}
-        self._install_roi(ctx, depth=not msaa)
-        return ctx
-
-    def _install_roi(self, ctx, depth: bool) -> None:
-        """Let a pass draw and read back only a rectangle (`self._roi`, image coordinates x0, y0, x1, y1
-        exclusive): the GL scissor limits rasterisation, so the background pass costs in proportion
-        to the area the dynamic actors cover. Pixels inside the rectangle are exactly those of a full
-        render (the scissor does not change rasterisation)."""
-        from OpenGL import GL
-
-        inner = ctx["renderer"]._renderer
-        configure, read = inner._configure_forward_pass_viewport, inner._read_main_framebuffer
-        self._roi = None
-        self._roi_colour_depth = False   # the colour context also reads depth (background pass)
-
-        def configure_roi(flags):
-            configure(flags)
-            if self._roi is None:
-                GL.glDisable(GL.GL_SCISSOR_TEST)
-                return
-            x0, y0, x1, y1 = self._roi
-            GL.glEnable(GL.GL_SCISSOR_TEST)
-            GL.glScissor(x0, self.camera.height - y1, x1 - x0, y1 - y0)
-
-        def read_roi(scene, flags):
-            if self._roi is None:
-                return read(scene, flags)
-            w, h = inner._main_fb_dims
-            x0, y0, x1, y1 = self._roi
-            gy, rw, rh = h - y1, x1 - x0, y1 - y0
-            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb_ms)
-            GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, inner._main_fb)
-            GL.glBlitFramebuffer(x0, gy, x1, gy + rh, x0, gy, x1, gy + rh, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
-            if depth:
-                GL.glBlitFramebuffer(x0, gy, x1, gy + rh, x0, gy, x1, gy + rh, GL.GL_DEPTH_BUFFER_BIT,
-                                     GL.GL_NEAREST)
-            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb)
-            buf = GL.glReadPixels(x0, gy, rw, rh, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
-            colour = np.ascontiguousarray(np.frombuffer(buf, dtype=np.uint8).reshape(rh, rw, 3)[::-1])
-            if not depth:
-                return colour, None
-            cam = scene.main_camera_node.camera
-            return colour, _read_depth_rect(x0, gy, rw, rh, cam.znear, cam.zfar)
-
-        inner._configure_forward_pass_viewport = configure_roi
-        inner._read_main_framebuffer = read_roi
-
-        # Platforms without framebuffer objects (OSMesa) render to the default buffer and pyrender reads
-        # it with read_color_buf / read_depth_buf: the same rectangle there, and no depth read at all
-        # for the colour context (its passes never use depth).
-        read_colour_buf, read_depth_buf = inner.read_color_buf, inner.read_depth_buf
-
-        def colour_buf():
-            if self._roi is None:
-                return read_colour_buf()
-            x0, y0, x1, y1 = self._roi
-            h = inner.viewport_height
-            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
-            GL.glReadBuffer(GL.GL_FRONT)
-            buf = GL.glReadPixels(x0, h - y1, x1 - x0, y1 - y0, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
-            return np.ascontiguousarray(np.frombuffer(buf, dtype=np.uint8).reshape(y1 - y0, x1 - x0, 3)[::-1])
-
-        def depth_buf():
-            if not depth and not (self._roi is not None and self._roi_colour_depth):
-                return None
-            if self._roi is None:
-                return read_depth_buf()
-            x0, y0, x1, y1 = self._roi
-            h = inner.viewport_height
-            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
-            GL.glReadBuffer(GL.GL_FRONT)
-            return _read_depth_rect(x0, h - y1, x1 - x0, y1 - y0, inner._latest_znear, inner._latest_zfar)
-
-        inner.read_color_buf, inner.read_depth_buf = colour_buf, depth_buf
+        order: list = []  # mesh nodes in insertion order: the draw order (byte-identical renders)
+        fixed_draw_order(renderer, order)
+        install_readback_window(renderer, self._window, depth=not msaa, height=c.height)
+        return {"renderer": renderer, "scene": scene, "cam": cam_node, "order": order}
 
     @staticmethod
     def _add_node(ctx, mesh, pose=None):
@@ -276,7 +171,6 @@ class Renderer:
         if self.batch_actors:
             self._actors[actor.actor_id] = actor
             self._actor_pose[actor.actor_id] = np.eye(4)
-            self._actor_visible[actor.actor_id] = True
             if actor.dynamic:
                 self._dynamic_ids.add(actor.actor_id)
             self._batch_dirty = True
@@ -296,14 +190,6 @@ class Renderer:
             return
         for ctx, node in zip((self._colour, self._label), self._actor_nodes[actor_id]):
             ctx["scene"].set_pose(node, T_world_actor)
-
-    def set_actor_visible(self, actor_id: int, visible: bool) -> None:
-        if self.batch_actors:
-            self._actor_visible[actor_id] = bool(visible)
-            self._batch_dirty = True
-            return
-        for node in self._actor_nodes[actor_id]:
-            node.mesh.is_visible = visible
 
     # -- passes -----------------------------------------------------------------------------------
     def _texture(self, group: MeshGroup):
@@ -333,7 +219,7 @@ class Renderer:
             label = []
             for aid in sorted(self._actors):
                 a = self._actors[aid]
-                if a.dynamic != dyn or not self._actor_visible[aid]:
+                if a.dynamic != dyn:
                     continue
                 T = self._actor_pose[aid]
                 pc = T_cam_world[:3, :3] @ T[:3, 3] + T_cam_world[:3, 3]
@@ -448,18 +334,18 @@ class Renderer:
                    min(int(rows[-1]) + 4, c.height))
             x0, y0, x1, y1 = roi
             self._hide_dynamic(True)
-            self._roi = roi
+            self._window.rect = roi
             # Without framebuffer objects (OSMesa) the colour context is single-sampled like the label
             # context: its z-buffer is the label pass's z-buffer, so one draw gives colour and depth.
-            single = not self._colour["renderer"]._platform.supports_framebuffers()
-            self._roi_colour_depth = single
+            single = not supports_framebuffers(self._colour["renderer"])
+            self._window.colour_depth = single
             try:
                 bg_rgb, bg_depth = self._draw(self._colour, T_world_cam)
                 if not single:
                     _, bg_depth = self._draw(self._label, T_world_cam)
             finally:
-                self._roi = None
-                self._roi_colour_depth = False
+                self._window.rect = None
+                self._window.colour_depth = False
                 self._hide_dynamic(False)
             out["background_rgb"] = out["rgb"].copy()
             out["background_rgb"][y0:y1, x0:x1] = bg_rgb
@@ -478,101 +364,14 @@ class Renderer:
     def gl_renderer(self) -> str:
         """GL_RENDERER and GL_VERSION of the colour context (e.g. 'llvmpipe (LLVM 15.0.6, 256 bits);
         4.5 (Core Profile) Mesa 22.3.6'): rasterisers differ, so vogen.yaml records which one drew."""
-        from OpenGL import GL
+        from OpenGL import GL  # not at the top: OpenGL's first import must follow configure_gl
 
-        self._colour["renderer"]._platform.make_current()
+        make_current(self._colour["renderer"])
         parts = [GL.glGetString(name) for name in (GL.GL_RENDERER, GL.GL_VERSION)]
         return "; ".join(p.decode("ascii", "replace") for p in parts if p)
 
     def close(self) -> None:
-        """Free both contexts. Under EGL they share one EGLDisplay (eglGetDisplay returns the same
-        handle), and pyrender's EGL teardown ends with eglTerminate(display), which left the second
-        context unusable: its delete failed with EGL_BAD_DISPLAY after a complete render. Each
-        context is destroyed here, and the display is left initialised (other renderers of this
-        process may use it; the process's exit releases it)."""
+        """Free both contexts (safe to call twice; under EGL the display they share stays initialised
+        for other renderers of this process: pyrender_patches.delete_renderer)."""
         for ctx in (self._colour, self._label):
-            r = ctx["renderer"]
-            if getattr(r, "_platform", None) is None:   # closed already
-                continue
-            if hasattr(r._platform, "_egl_display"):
-                _keep_egl_display(r._platform)
-            r.delete()
-
-
-def _keep_egl_display(platform) -> None:
-    """Make pyrender's EGLPlatform.delete_context destroy its context but not terminate the shared
-    display (see Renderer.close)."""
-    def delete_context():
-        from OpenGL.EGL import EGL_NO_CONTEXT, EGL_NO_SURFACE, eglDestroyContext, eglMakeCurrent
-
-        if platform._egl_display is not None and platform._egl_context is not None:
-            eglMakeCurrent(platform._egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT)
-            eglDestroyContext(platform._egl_display, platform._egl_context)
-        platform._egl_context = None
-        platform._egl_display = None
-
-    platform.delete_context = delete_context
-
-
-def _read_depth_rect(x: int, y: int, w: int, h: int, znear: float, zfar: float) -> np.ndarray:
-    """Read a rectangle (GL window coordinates) of the bound read buffer's z-buffer as metric z-depth,
-    top row first, 0 where nothing was drawn; linearised exactly as pyrender does for full frames."""
-    from OpenGL import GL
-
-    zb = GL.glReadPixels(x, y, w, h, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
-    z = np.frombuffer(zb, dtype=np.float32).reshape(h, w)[::-1].copy()
-    inf = z == 1.0
-    z = 2.0 * z - 1.0
-    z = (2.0 * znear * zfar) / (zfar + znear - z * (zfar - znear))
-    z[inf] = 0.0
-    return z
-
-
-def _single_sample_renderer(pr, width: int, height: int):
-    """An OffscreenRenderer whose framebuffer has one sample (no MSAA), so label colours stay exact.
-
-    pyrender hard-codes 4 samples in its main framebuffer; we create the renderer, then swap the
-    renderbuffer allocation for this instance only.
-    """
-    import pyrender.renderer as prr
-
-    r = pr.OffscreenRenderer(width, height)
-    inner = r._renderer
-    original = inner._configure_main_framebuffer
-
-    def configure_single_sample():
-        real = prr.glRenderbufferStorageMultisample
-
-        def one_sample(target, _samples, fmt, w, h):
-            return real(target, 0, fmt, w, h)
-
-        prr.glRenderbufferStorageMultisample = one_sample
-        try:
-            original()
-        finally:
-            prr.glRenderbufferStorageMultisample = real
-
-    inner._configure_main_framebuffer = configure_single_sample
-    return r
-
-
-def _colour_only_renderer(pr, width: int, height: int):
-    """An OffscreenRenderer (4x MSAA) that reads back only colour: the colour passes never need the
-    z-buffer, and pyrender's depth read and linearisation cost about as much as the draw itself."""
-    from OpenGL import GL
-
-    r = pr.OffscreenRenderer(width, height)
-    inner = r._renderer
-
-    def read_colour(scene, flags):
-        w, h = inner._main_fb_dims
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb_ms)
-        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, inner._main_fb)
-        GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb)
-        buf = GL.glReadPixels(0, 0, w, h, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
-        colour = np.frombuffer(buf, dtype=np.uint8).reshape(h, w, 3)
-        return np.ascontiguousarray(colour[::-1]), None
-
-    inner._read_main_framebuffer = read_colour
-    return r
+            delete_renderer(ctx["renderer"])

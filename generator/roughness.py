@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 
+from generator.simulation import GroundSpec
 from scenes.rng import stream
 
 CELL_M = 0.2
@@ -23,8 +25,6 @@ MAX_CELLS = 4_000_000
 
 
 def _noise(rng, shape, cell_m, wavelength_m):
-    import cv2
-
     ny = max(int(round(shape[0] * cell_m / wavelength_m)) + 2, 3)
     nx = max(int(round(shape[1] * cell_m / wavelength_m)) + 2, 3)
     coarse = rng.standard_normal((ny, nx)).astype(np.float32)
@@ -34,8 +34,6 @@ def _noise(rng, shape, cell_m, wavelength_m):
 
 def road_ground(world, roughness: float, seed: int):
     """The MuJoCo ground for a world: a plane at 0 roughness, else a heightfield over the route."""
-    from generator.simulation import GroundSpec
-
     if roughness <= 0:
         return None
     r = float(roughness) / 100.0

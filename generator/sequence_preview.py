@@ -4,10 +4,10 @@ Each row is one frame: the colour camera (weathered when the sequence has weathe
 next to it when image_2_clean exists, and the depth."""
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 from generator.errors import UserError
+from vo.dataset.sequence import open_sequence
 
 # Every mosaic carries this PNG text chunk, so a later `vogen preview --out` recognises its own file
 # and never overwrites anything else (a dataset frame, a figure) that happens to sit at that path.
@@ -34,17 +34,16 @@ def is_preview(path: Path) -> bool:
     return b"tEXt" + PREVIEW_TAG[0] + b"\0" + PREVIEW_TAG[1] in head
 
 
-def preview_cli(root: str, sequence: str, count: int, out_path: str | None, video: bool) -> None:
-    import click
+def write_preview(root: str, sequence: str, count: int, out_path: str | None, video: bool) -> str:
+    """Write the mosaic PNG (and the MP4 next to it); returns what was written, as one line."""
     import cv2
     import numpy as np
 
     from generator.preview import colorize_depth, encode_png_rgb, preview_indices
-    from generator.writer import decode_depth
+    from vo.dataset.encodings import decode_depth
 
-    seq = Path(root) / "sequences" / sequence
-    if not re.fullmatch(r"[0-9]{2,4}", sequence) or not (seq / "vogen.yaml").is_file():
-        raise UserError(f"{root} has no complete sequence {sequence!r} (no {seq / 'vogen.yaml'})")
+    sq = open_sequence(root, sequence, require_meta=True)
+    seq = sq.dir
     if count < 1:
         raise UserError(f"--frames must be >= 1, got {count}")
     names = sorted(p.name for p in (seq / "image_2").glob("*.png"))
@@ -82,13 +81,7 @@ def preview_cli(root: str, sequence: str, count: int, out_path: str | None, vide
     if video:
         first = tiles(names[0])
         h, w = first.shape[:2]
-        fps = 10.0
-        try:
-            import yaml
-
-            fps = float(yaml.safe_load((seq / "vogen.yaml").read_text())["fps"])
-        except Exception:  # noqa: BLE001 - the video is optional
-            pass
+        fps = float(sq.meta.get("fps", 10.0))
         vw = cv2.VideoWriter(str(mp4), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w - w % 2, h - h % 2))
         if vw.isOpened():
             for name in names:
@@ -97,4 +90,4 @@ def preview_cli(root: str, sequence: str, count: int, out_path: str | None, vide
             msg += f" and {mp4}"
         else:
             msg += " (no MP4: this OpenCV build has no mp4v encoder)"
-    click.echo(msg)
+    return msg

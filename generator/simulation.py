@@ -9,9 +9,9 @@ Body frame: x forward, y left, z up, origin on the ground below the chassis cent
 also the centre of the body box) when the car is at rest; it is rigidly attached to the chassis, so
 the body's pitch, roll and heave from the suspension are in the poses.
 
-Made to grow (issue 3): `build_model` takes any number of `CarSpec`s (each car's names carry its
-prefix), each car gets its own controller in `Simulation.agents`, and the ground is a `GroundSpec`
-(a plane today; a heightfield for rough roads plugs in there, the sphere tyres collide with both).
+`build_model` takes any number of `CarSpec`s (each car's names carry its prefix), each car gets its
+own controller in `Simulation.agents`, and the ground is a `GroundSpec`: a plane, or a heightfield for
+rough roads (generator/roughness.py); the sphere tyres collide with both.
 """
 from __future__ import annotations
 
@@ -95,8 +95,8 @@ class SimulationInputError(UserError, ValueError):
 # ---------------------------------------------------------------------------------------------
 @dataclass
 class GroundSpec:
-    """The road surface. "plane" = flat road at z = 0. A heightfield (rough roads, issue 3) goes
-    here: kind "hfield" with its height grid, emitted as an <hfield> asset + geom."""
+    """The road surface. "plane" = flat road at z = 0; "hfield" = a height grid (rough roads),
+    emitted as an <hfield> asset + geom."""
     kind: str = "plane"
     friction: float = 1.0
     size_m: float = 0.0              # 0 = infinite plane
@@ -287,10 +287,7 @@ def resolve_params(seed: int, fps: float, params: dict | None) -> dict:
     for k, v in (given_vehicle or {}).items():
         if k in DEFAULT_VEHICLE:   # unknown keys: resolve_vehicle says which are known
             _typed("vehicle", k, DEFAULT_VEHICLE[k], v)
-    try:
-        vehicle = resolve_vehicle(given_vehicle)
-    except ValueError as e:
-        raise SimulationInputError(str(e)) from None
+    vehicle = resolve_vehicle(given_vehicle)    # VehicleParameterError: a UserError, one line
     if phys["integrator"] not in INTEGRATORS:
         raise SimulationInputError(f"physics.integrator must be one of {', '.join(INTEGRATORS)}, "
                                    f"got {phys['integrator']!r}")

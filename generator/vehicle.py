@@ -26,6 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from generator.errors import UserError
+
+
+class VehicleParameterError(UserError, ValueError):
+    """A vehicle parameter of a preset is unknown or out of range (one line)."""
+
 CORNERS = ("fl", "fr", "rl", "rr")
 GRAVITY = 9.81
 
@@ -70,20 +76,20 @@ DEFAULT_VEHICLE = {
 
 
 def resolve_vehicle(overrides: dict | None) -> dict:
-    """The default car with `overrides` applied; unknown keys raise ValueError."""
+    """The default car with `overrides` applied; unknown keys raise VehicleParameterError."""
     p = dict(DEFAULT_VEHICLE)
     for k, v in (overrides or {}).items():
         if k not in p:
-            raise ValueError(f"unknown vehicle parameter {k!r}; known: {', '.join(sorted(p))}")
+            raise VehicleParameterError(f"unknown vehicle parameter {k!r}; known: {', '.join(sorted(p))}")
         p[k] = v
     if p["drive"] not in ("rear", "front", "all"):
-        raise ValueError(f"vehicle drive must be 'rear', 'front' or 'all', not {p['drive']!r}")
+        raise VehicleParameterError(f"vehicle drive must be 'rear', 'front' or 'all', not {p['drive']!r}")
     for k in ("mass_total_kg", "wheelbase_m", "track_m", "wheel_radius_m", "cg_height_m",
               "suspension_freq_front_hz", "suspension_freq_rear_hz"):
         if not float(p[k]) > 0:
-            raise ValueError(f"vehicle parameter {k} must be > 0, got {p[k]!r}")
+            raise VehicleParameterError(f"vehicle parameter {k} must be > 0, got {p[k]!r}")
     if not 0 < float(p["cg_to_front_axle_m"]) < float(p["wheelbase_m"]):
-        raise ValueError("vehicle cg_to_front_axle_m must lie between 0 and wheelbase_m")
+        raise VehicleParameterError("vehicle cg_to_front_axle_m must lie between 0 and wheelbase_m")
     return _derive(p)
 
 
@@ -94,7 +100,7 @@ def _derive(p: dict) -> dict:
     unsprung = float(p["upright_mass_kg"]) + float(p["wheel_mass_kg"])
     sprung = float(p["mass_total_kg"]) - 4 * unsprung
     if sprung <= 0:
-        raise ValueError("vehicle mass_total_kg must exceed the four wheels' unsprung mass")
+        raise VehicleParameterError("vehicle mass_total_kg must exceed the four wheels' unsprung mass")
     corner_sprung = {"front": sprung * b / L / 2, "rear": sprung * a / L / 2}
     zeta = float(p["suspension_damping_ratio"])
     for axle in ("front", "rear"):
@@ -292,9 +298,6 @@ class VehicleHandle:
         h = np.array([c, s])
         return VehicleState(t=t, x=float(pos[0]), y=float(pos[1]), yaw=yaw, speed=vf, lateral_speed=vl,
                             yaw_rate=float(w[2]), rear_axle_xy=xy - self.b * h, front_axle_xy=xy + self.a * h)
-
-    def wheel_spin(self, data) -> np.ndarray:
-        return data.qvel[self.spin_dof].copy()
 
     # ----- write -----
     def apply(self, data, cmd: Command, state: VehicleState) -> None:

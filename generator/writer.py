@@ -23,47 +23,40 @@ import hashlib
 import os
 import re
 import shutil
+import sys
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 import cv2
 import numpy as np
-from vo import kitti
-from vo.kitti import sha256_file  # noqa: F401  (re-exported: generator.check uses it)
+from vo.dataset import kitti
+from generator.errors import UserError
+from vo.dataset import meta as meta_io
+from vo.dataset.encodings import encode_depth
+from vo.dataset.layout import ENCODINGS, META_FILE
+from vo.dataset.meta import sha256_file
 
-DEPTH_SCALE = 256.0
 PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 1]
 # Colour: a fixed Paeth filter instead of libpng's adaptive choice: about a third faster to encode at
 # 2% larger files (measured on 1241x376 town frames).
 PNG_PARAMS_RGB = PNG_PARAMS + [cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_PAETH]
 
-# folder -> (key in the renderer's frame dict, encoding documented in vogen.yaml)
-FOLDERS = {
-    "image_2": ("rgb", "png rgb8 sRGB"),
-    "image_3": ("rgb_right", "png rgb8 sRGB"),
-    "depth_2": ("depth", "png uint16 z-depth metres*256, 0 = no depth"),
-    "instance_2": ("instance", "png uint16 instance id, 0 = stuff, stable across frames"),
-    "semantic_2": ("semantic", "png uint8 Cityscapes trainId, 10 = sky, 255 = void"),
-    "mask_2": ("mask", "png uint8 255 = dynamic actor, 0 = static"),
-    "background_2": ("background_rgb", "png rgb8 sRGB, dynamic actors removed"),
-    "background_depth_2": ("background_depth", "png uint16 z-depth metres*256, dynamic actors removed"),
+# folder -> key in the renderer's frame dict (the encodings themselves: vo.dataset.layout.ENCODINGS)
+FRAME_KEYS = {
+    "image_2": "rgb",
+    "image_3": "rgb_right",
+    "depth_2": "depth",
+    "instance_2": "instance",
+    "semantic_2": "semantic",
+    "mask_2": "mask",
+    "background_2": "background_rgb",
+    "background_depth_2": "background_depth",
     # only in weathered sequences (SequenceWriter(clean_images=True)): the colour before the weather
-    "image_2_clean": ("rgb_clean", "png rgb8 sRGB, clean render (before weather)"),
-    "image_3_clean": ("rgb_right_clean", "png rgb8 sRGB, clean render (before weather)"),
+    "image_2_clean": "rgb_clean",
+    "image_3_clean": "rgb_right_clean",
 }
 _RGB_KEYS = ("rgb", "rgb_right", "background_rgb", "rgb_clean", "rgb_right_clean")
-
-
-def encode_depth(depth: np.ndarray) -> np.ndarray:
-    """Metres -> uint16 (x 256, rounded); 0 where there is no depth or it does not fit (>= 256 m)."""
-    d = np.rint(depth.astype(np.float64) * DEPTH_SCALE)
-    d[(depth <= 0) | (d > 65535)] = 0
-    return d.astype(np.uint16)
-
-
-def decode_depth(png: np.ndarray) -> np.ndarray:
-    return png.astype(np.float32) / DEPTH_SCALE
 
 
 def _to_png_array(key: str, value: np.ndarray) -> np.ndarray:
@@ -84,6 +77,35 @@ def _encode(key: str, value: np.ndarray) -> bytes:
     return buf.tobytes()
 
 
+def prepare_output(out_dir, sequence: str, overwrite: bool, inside_batch: bool = False) -> Path:
+    """Check OUT before anything is rendered: a folder, writable, not held by a running batch (unless
+    this render is that batch's own), and what an interrupted earlier write of the sequence left is
+    repaired first (see recover_interrupted)."""
+    root = Path(out_dir)
+    if root.exists() and not root.is_dir():
+        raise UserError(f"output {root} exists and is not a folder")
+    if not inside_batch and batch_lock_held(root):
+        raise UserError(f"a running vogen batch is writing to {root}; wait for it or choose another --out")
+    try:
+        for line in recover_interrupted(root, sequence):
+            print(f"vogen: note: {root}: {line}", file=sys.stderr)
+    except OSError as e:
+        raise UserError(f"{root}: cannot repair an interrupted write of sequence {sequence}: "
+                        f"{e.strerror or e}") from None
+    seq_dir = root / "sequences" / sequence
+    if (seq_dir.exists() or (root / "poses" / f"{sequence}.txt").exists()) and not overwrite:
+        raise UserError(f"{root} already holds sequence {sequence}; pass --overwrite to replace it "
+                        f"or choose another --sequence/--out")
+    try:
+        (root / "sequences").mkdir(parents=True, exist_ok=True)
+        probe = root / "sequences" / f".write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        raise UserError(f"cannot write to output folder {root}: {e.strerror or e}") from None
+    return root
+
+
 class SequenceWriter:
     """Streams frames of sequence `NN` into `root`; `finish()` makes it appear atomically."""
 
@@ -94,7 +116,7 @@ class SequenceWriter:
         self.final_dir = self.root / "sequences" / sequence
         self.poses_path = self.root / "poses" / f"{sequence}.txt"
         self.stage = self.root / "sequences" / f".{sequence}.partial-{os.getpid()}"
-        self.folders = [f for f in FOLDERS if (stereo or not f.startswith("image_3"))
+        self.folders = [f for f in FRAME_KEYS if (stereo or not f.startswith("image_3"))
                         and (clean_images or not f.endswith("_clean"))]
         self.overwrite = overwrite
         self.hashes: dict[str, str] = {}
@@ -132,11 +154,11 @@ class SequenceWriter:
         (the others are written by the caller with write_file, e.g. copied by `vogen weather`)."""
         same: dict[tuple[int, str], list[str]] = {}
         for folder in (self.folders if only is None else [f for f in self.folders if f in only]):
-            key = FOLDERS[folder][0]
+            key = FRAME_KEYS[folder]
             kind = "depth" if "depth" in key else key if key in ("mask", "semantic", "instance") else "rgb"
             same.setdefault((id(frame[key]), kind), []).append(folder)
         for folders in same.values():
-            key = FOLDERS[folders[0]][0]
+            key = FRAME_KEYS[folders[0]]
             rels = [f"{folder}/{index:06d}.png" for folder in folders]
             self._pending.append(self._pool.submit(self._encode_and_write, rels, key, frame[key]))
         self.frames = max(self.frames, index + 1)
@@ -172,14 +194,14 @@ class SequenceWriter:
 
         meta = dict(metadata)
         meta["frames"] = self.frames
-        meta["encodings"] = {f: FOLDERS[f][1] for f in self.folders}
+        meta["encodings"] = {f: ENCODINGS[f] for f in self.folders}
         meta["poses_file"] = f"../../poses/{self.sequence}.txt"
         files = {rel: self.hashes[rel] for rel in sorted(self.hashes)}
         files[meta["poses_file"]] = poses_hash
         meta["sha256"] = files
         tmp = self.stage / ".vogen.yaml.tmp"
-        tmp.write_text(kitti.dump_metadata(meta), encoding="utf-8")
-        _rename(tmp, self.stage / "vogen.yaml")
+        tmp.write_text(meta_io.dump_metadata(meta), encoding="utf-8")
+        _rename(tmp, self.stage / META_FILE)
         self._swap()
         return self.final_dir
 
@@ -295,7 +317,7 @@ def recover_interrupted(root: Path, sequence: str, pids: set[int] | None = None)
                 continue
             if (path / OLD_POSES).is_file():   # else they were never moved
                 _rename(path / OLD_POSES, poses)
-            if (path / "vogen.yaml").is_file():
+            if (path / META_FILE).is_file():
                 _rename(path, final)
                 done.append(f"restored sequence {sequence} and its poses from an interrupted overwrite")
             else:

@@ -51,4 +51,4 @@ def build_world(preset: str | dict = "town", seed: int = 0, min_route_length_m: 
     params.update(info.get("params", {}))
     return World(seed=seed, preset=p["name"], meshes=groups, roads=roads, route=route,
                  sky_color=tuple(int(c) for c in p["sky_color"]), sun_direction=sun,
-                 actors=[], params=params)
+                 actors=[], params=params, parked_cars=sorted(info["parked_cars"], key=lambda c: c.instance))

@@ -4,10 +4,14 @@ Semantic classes are Cityscapes trainIds; `inst` is the object's instance id (0 
 """
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 
-from scenes.mesh import MeshBuilder, cross2, footprint_walls
+from scenes.mesh import MeshBuilder, Recorder, cross2, footprint_walls
 from scenes.world import CITYSCAPES_TRAIN_IDS as ID
+from scenes.world import ParkedCar
 
 FLOOR_M = 3.1
 CAR_MODELS = 8
@@ -24,14 +28,6 @@ CITY_COLOURS = {
 CAR_COLOURS = [(0.95, 0.95, 0.95), (0.12, 0.12, 0.13), (0.55, 0.56, 0.58), (0.72, 0.73, 0.75),
                (0.62, 0.1, 0.1), (0.12, 0.2, 0.45), (0.2, 0.32, 0.25), (0.8, 0.75, 0.62),
                (0.35, 0.36, 0.4), (0.9, 0.55, 0.1)]
-
-
-def _rect(cx, cy, length, width, yaw):
-    """Counter-clockwise corners of an oriented rectangle (length along yaw)."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    loc = np.array([[-length / 2, -width / 2], [length / 2, -width / 2], [length / 2, width / 2],
-                    [-length / 2, width / 2]])
-    return loc @ np.array([[c, s], [-s, c]]) + [cx, cy]
 
 
 def building(mb: MeshBuilder, rng, front_a, front_b, depth, height, style, inst, z0=0.15,
@@ -257,23 +253,68 @@ def traffic_light(mb: MeshBuilder, x, y, facing_yaw, inst):
                np.array(col) * lit * 1.4, ID["traffic_light"], inst)
 
 
-def car(mb: MeshBuilder, rng, x, y, yaw, inst, z0=0.0):
-    """A car (x forward); returns its size. The first CAR_MODELS cars added to a builder each get a
-    new model, later ones reuse one of those (geometry is instanced, the paint colour is per car)."""
-    models = mb.__dict__.setdefault("_car_models", [])
-    if len(models) < CAR_MODELS:
-        models.append(_car_model(rng))
-        template, L, W, H = models[-1]
-    else:
-        template, L, W, H = models[int(rng.integers(len(models)))]
+@dataclass
+class CarModel:
+    """One car's geometry in its own frame (x forward, y left, z up, on the ground at z = 0)."""
+
+    template: dict                  # a Recorder template (MeshBuilder.add_template)
+    length_m: float                 # the body's size (the traffic actors' footprint)
+    width_m: float
+    height_m: float
+    box_lo: np.ndarray              # (3,) corners of the tight box of all its vertices (wheels and
+    box_hi: np.ndarray              # lights stick out of the body a little)
+
+
+class CarModels:
+    """The car models of one world: the first CAR_MODELS cars each get a new model, later ones reuse
+    one of those (the geometry is instanced, the paint colour is per car)."""
+
+    def __init__(self):
+        self.models: list[CarModel] = []
+
+    def pick(self, rng) -> CarModel:
+        if len(self.models) < CAR_MODELS:
+            self.models.append(_car_model(rng))
+            return self.models[-1]
+        return self.models[int(rng.integers(len(self.models)))]
+
+
+def _place_car(mb: MeshBuilder, rng, model: CarModel, x, y, yaw, inst, z0) -> None:
     col = np.array(CAR_COLOURS[int(rng.integers(len(CAR_COLOURS)))])
-    mb.add_template(template, x, y, z0, yaw, {"car_paint": col}, ID["car"], inst)
-    return L, W, H
+    mb.add_template(model.template, x, y, z0, yaw, {"car_paint": col}, ID["car"], inst)
 
 
-def _car_model(rng):
-    from scenes.mesh import Recorder
+def car(mb: MeshBuilder, rng, x, y, yaw, inst, z0=0.0):
+    """A car (x forward) of a model of its own (a traffic actor); returns its body's size (L, W, H)."""
+    model = _car_model(rng)
+    _place_car(mb, rng, model, x, y, yaw, inst, z0)
+    return model.length_m, model.width_m, model.height_m
 
+
+class ParkedCars:
+    """The parked cars of one world: the car models they share and one record per car (what
+    `World.parked_cars` carries)."""
+
+    def __init__(self):
+        self.models = CarModels()
+        self.records: list[ParkedCar] = []
+
+    def add(self, mb: MeshBuilder, rng, x, y, yaw, inst, z0=0.0) -> float:
+        """A parked car heading `yaw` at (x, y); returns its body length (to space the next one)."""
+        model = self.models.pick(rng)
+        _place_car(mb, rng, model, x, y, yaw, inst, z0)
+        lo, hi = model.box_lo, model.box_hi
+        off = (lo[:2] + hi[:2]) / 2                # the box centre in the car's frame (~0)
+        c, s = math.cos(yaw), math.sin(yaw)
+        size = hi - lo
+        self.records.append(ParkedCar(instance=int(inst), x=float(x + c * off[0] - s * off[1]),
+                                      y=float(y + s * off[0] + c * off[1]), yaw=float(yaw),
+                                      length_m=float(size[0]), width_m=float(size[1]),
+                                      height_m=float(size[2]), z0=float(z0 + lo[2])))
+        return model.length_m
+
+
+def _car_model(rng) -> CarModel:
     mb = Recorder()
     L = rng.uniform(3.9, 4.9)
     W = rng.uniform(1.7, 1.9)
@@ -320,7 +361,9 @@ def _car_model(rng):
             lights.append([[*p0, z0 + zc - 0.07], [*p1, z0 + zc - 0.07], [*p1, z0 + zc + 0.07], [*p0, z0 + zc + 0.07]])
             cols.append(col)
     mb.quads("metal", lights, [[[0, 0], [1, 0], [1, 1], [0, 1]]] * 4, np.array(cols), ID["car"], inst)
-    return mb.template(), L, W, H
+    template = mb.template()
+    v = np.concatenate([t[0] for t in template.values()])
+    return CarModel(template, L, W, H, v.min(axis=0), v.max(axis=0))
 
 
 def _wheel(mb, x, y, z0, yaw, inst, r=0.32, w=0.22, sides=6, out=1.0):

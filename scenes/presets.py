@@ -13,15 +13,16 @@ from pathlib import Path
 
 import yaml
 
-from generator.errors import UserError
+from vo.dataset.errors import VogenError
+from vo.dataset.yamlio import read_small_text, safe_load
 
 PRESET_DIR = Path(__file__).with_name("presets")
 
 
-class PresetError(UserError, ValueError):
+class PresetError(VogenError, ValueError):
     """A preset cannot be loaded; the message is one line: which preset, which key, why.
 
-    A UserError, so the `vogen` command prints it as one line and exits with status 2."""
+    A VogenError, so the `vogen` command prints it as one line and exits with status 2."""
 
 
 @dataclass(frozen=True)
@@ -125,7 +126,7 @@ SCHEMA: dict = {
     "street_lights": {"spacing_m": _f(0, 500)},
     "signs": {"probability": _f(0, 1)},
     "parked_cars": {"density": _f(0, 1)},
-    "traffic": {"default": _f(0, 100)},      # default of `vogen render --traffic` (generator/traffic.py)
+    "traffic": {"default": _f(0, 100)},      # default of `vogen render --traffic` (generator/traffic/)
     "ground": {"margin_m": _f(300, 3000), "far_ring": _B, "hills": _i(0, 200)},
     "sky_color": _Spec("rgb"),
     "sun": {"azimuth_deg": _f(-360, 360), "elevation_deg": _f(5, 90), "strength": _f(0, 1.5),
@@ -148,14 +149,9 @@ def list_presets() -> list[str]:
 
 
 def _read_yaml(path: Path, label: str) -> dict:
-    """A preset file: a regular file of at most 1 MiB (generator.yamlio), read with YAML 1.2 numbers
+    """A preset file: a regular file of at most 1 MiB (vo.dataset.yamlio), read with YAML 1.2 numbers
     (`1e9` and `1.0e9` are floats, not strings)."""
-    from generator.yamlio import read_small_text, safe_load
-
-    try:
-        text = read_small_text(path, f"preset {label}")
-    except UserError as e:
-        raise PresetError(str(e)) from None
+    text = read_small_text(path, f"preset {label}", error=PresetError)   # one line when not a small file
     try:
         data = safe_load(text)
     except yaml.YAMLError as e:

@@ -79,6 +79,21 @@ class Actor:
 
 
 @dataclass
+class ParkedCar:
+    """A parked car of the static scene, as the layout placed it: its box (the tight box of its
+    geometry, wheels and lights included) and its pose. Its pixels carry `instance`."""
+
+    instance: int                   # instance id of its vertices
+    x: float                        # box centre on the ground (world frame)
+    y: float
+    yaw: float                      # heading (rad, counter-clockwise from +x): where its front points
+    length_m: float                 # box size along the heading, across it, and up
+    width_m: float
+    height_m: float
+    z0: float                       # bottom of the box
+
+
+@dataclass
 class World:
     seed: int
     preset: str
@@ -87,5 +102,6 @@ class World:
     route: Route
     sky_color: tuple[int, int, int]  # sRGB of the sky (the renderer's background colour)
     sun_direction: np.ndarray       # (3,) unit vector towards the sun (used when baking shade)
-    actors: list[Actor] = field(default_factory=list)  # dynamic actors (traffic: next issue)
+    actors: list[Actor] = field(default_factory=list)  # actors loaded with the world (build_world: none)
     params: dict = field(default_factory=dict)  # resolved scene parameters for vogen.yaml
+    parked_cars: list[ParkedCar] = field(default_factory=list)  # the parked cars in `meshes`, by instance

@@ -1,12 +1,27 @@
-"""Shared fixtures: a tiny hand-made world (independent of scenes/) and geometry helpers."""
+"""Shared fixtures: a tiny hand-made world (independent of scenes/) and geometry helpers.
+
+Tiers: tests/unit/ holds the pure modules (formats, maths, validation, the architecture), tests/e2e/
+renders, trains and runs the command line. Everything under e2e/ is marked `slow`, as are unit tests
+marked one by one, so `pytest -m "not slow"` is the quick loop (under 2 minutes on 2 cores); CI
+(`bash run.sh test`) runs everything.
+"""
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+
+_E2E = Path(__file__).resolve().parent / "e2e"
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if _E2E in Path(str(item.fspath)).resolve().parents:
+            item.add_marker(pytest.mark.slow)
 
 
 def _noise_texture(rng, size=256):

@@ -1,4 +1,4 @@
-# The frozen robustness mini-grid (issue 8): runs in the test suite (tests/test_robustness_frozen.py) and its
+# The frozen robustness mini-grid: runs in the test suite (tests/test_robustness_frozen.py) and its
 # table, benchmarks/frozen/robustness-mini.csv, must be reproduced within a relative tolerance of 1e-6.
 # Classical VO only (no checkpoint to train in CI time); re-freeze with
 #   python -m benchmarks.robustness_mini --update

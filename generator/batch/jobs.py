@@ -14,19 +14,25 @@ import shutil
 import time
 from pathlib import Path
 
+from vo.dataset.errors import DatasetError
+from vo.dataset.layout import META_FILE
+from vo.dataset.meta import read_meta, write_meta
+
 from generator.batch.plan import Job, Variant
+from generator.check import check_sequence
+from generator.pipeline import RenderOptions, render_sequence
+from generator.weather.composite import weather_sequence
+from generator.weather.spec import build_spec
 
 SCRATCH = ".vogen-batch"  # DIR/.vogen-batch/clean-<job>: a clean render no variant keeps
 
 
 def _meta(seq_dir: Path) -> dict | None:
-    import yaml
-
+    """A finished sequence's vogen.yaml, or None when it cannot be read (the variant is redone)."""
     try:
-        meta = yaml.safe_load((seq_dir / "vogen.yaml").read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return read_meta(seq_dir)
+    except DatasetError:
         return None
-    return meta if isinstance(meta, dict) else None
 
 
 def meta_mismatch(meta: dict, job: Job, v: Variant) -> str | None:
@@ -53,14 +59,12 @@ def variant_state(out: Path, job: Job, v: Variant, verify: bool = True) -> str:
     seq_dir = out / "sequences" / v.sequence
     leftovers = list((out / "sequences").glob(f".{v.sequence}.partial-*")) + list(
         (out / "sequences").glob(f".{v.sequence}.old-*")) if (out / "sequences").is_dir() else []
-    if (seq_dir / "vogen.yaml").is_file():
+    if (seq_dir / META_FILE).is_file():
         meta = _meta(seq_dir)
         why = "unreadable vogen.yaml" if meta is None else meta_mismatch(meta, job, v)
         if why:
             return f"other: {why}"
         if verify:
-            from generator.check import check_sequence
-
             if check_sequence(seq_dir, deep=False):
                 return "partial"
         return "done"  # stale leftovers beside a finished sequence are removed by remove_leftovers
@@ -102,107 +106,53 @@ def clean_job(out: Path, job: Job) -> None:
     shutil.rmtree(scratch_dir(out, job), ignore_errors=True)
 
 
-def _weather_api():
-    """The weather module's compositing (`vogen weather`), or None where this vogen has none."""
+def composite_variant(src_root: Path, src_seq: str, out: Path, job: Job, v: Variant, scratch: Path) -> Path:
+    """Weather variant `v` over the clean render SRC_ROOT/sequences/SRC_SEQ, written as OUT/sequences/NN.
+
+    `weather_sequence` keeps the source's sequence number (and `vogen.yaml` records it), so the clean
+    render is presented under the variant's number: a folder of links to the clean files and a copy
+    of its vogen.yaml with `sequence: NN`, exactly what a clean render as NN would be."""
+    src = src_root / "sequences" / src_seq
+    view_root = scratch / f"view-{v.sequence}"
+    shutil.rmtree(view_root, ignore_errors=True)
+    view = view_root / "sequences" / v.sequence
+    view.mkdir(parents=True)
+    meta = read_meta(src)
+    for p in src.iterdir():
+        if p.name != META_FILE and not p.name.startswith("."):
+            os.symlink(p.resolve(), view / p.name)
+    (view_root / "poses").mkdir()
+    os.symlink((src_root / "poses" / f"{src_seq}.txt").resolve(), view_root / "poses" / f"{v.sequence}.txt")
+    meta["sequence"] = v.sequence
+    meta["poses_file"] = f"../../poses/{v.sequence}.txt"
+    # the view's poses file has the new number: its hash entry follows (weather verifies them all)
+    meta["sha256"] = {(meta["poses_file"] if rel.startswith("..") else rel): digest
+                      for rel, digest in meta["sha256"].items()}
+    write_meta(view, meta)
+    spec = build_spec(v.weather, v.density, seed=job.seed)
     try:
-        from generator.weather.composite import build_spec, weather_sequence
-    except ImportError:
-        return None
-
-    def composite(src_root: Path, src_seq: str, out: Path, job: Job, v: Variant, scratch: Path) -> Path:
-        """Weather variant `v` over the clean render SRC_ROOT/sequences/SRC_SEQ, written as OUT/sequences/NN.
-
-        `weather_sequence` keeps the source's sequence number (and `vogen.yaml` records it), so the clean
-        render is presented under the variant's number: a folder of links to the clean files and a copy
-        of its vogen.yaml with `sequence: NN`, exactly what a clean render as NN would be."""
-        import yaml
-
-        src = src_root / "sequences" / src_seq
-        view_root = scratch / f"view-{v.sequence}"
+        return weather_sequence(str(view_root), v.sequence, str(out), True, spec, inside_batch=True)
+    finally:
         shutil.rmtree(view_root, ignore_errors=True)
-        view = view_root / "sequences" / v.sequence
-        view.mkdir(parents=True)
-        meta = yaml.safe_load((src / "vogen.yaml").read_text(encoding="utf-8"))
-        for p in src.iterdir():
-            if p.name != "vogen.yaml" and not p.name.startswith("."):
-                os.symlink(p.resolve(), view / p.name)
-        (view_root / "poses").mkdir()
-        os.symlink((src_root / "poses" / f"{src_seq}.txt").resolve(), view_root / "poses" / f"{v.sequence}.txt")
-        meta["sequence"] = v.sequence
-        meta["poses_file"] = f"../../poses/{v.sequence}.txt"
-        # the view's poses file has the new number: its hash entry follows (weather verifies them all)
-        meta["sha256"] = {(meta["poses_file"] if rel.startswith("..") else rel): digest
-                          for rel, digest in meta["sha256"].items()}
-        (view / "vogen.yaml").write_text(yaml.safe_dump(meta, sort_keys=False), encoding="utf-8")
-        spec = build_spec(v.weather, v.density, seed=job.seed)
-        try:
-            return weather_sequence(str(view_root), v.sequence, str(out), True, spec, inside_batch=True)
-        finally:
-            shutil.rmtree(view_root, ignore_errors=True)
-
-    return composite
-
-
-CRASH_ENV = "VOGEN_BATCH_TEST_CRASH"  # tests: a marker path; the first job to create it dies mid-render
-
-
-def _crash_once() -> None:
-    """Fault injection for the tests: SIGKILL this worker at its first rendered frame, once per marker."""
-    marker = os.environ.get(CRASH_ENV)
-    if not marker:
-        return
-    try:
-        fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-    except FileExistsError:
-        return
-    os.write(fd, str(os.getpid()).encode())
-    os.close(fd)
-    import signal
-
-    os.kill(os.getpid(), signal.SIGKILL)
-
-
-def _install_frame_hook(on_frames):
-    """Report rendered frames to `on_frames(n)` by wrapping the pipeline's progress bar factory."""
-    from generator import pipeline
-
-    orig = getattr(pipeline, "_progress", None)
-    if orig is None or (on_frames is None and not os.environ.get(CRASH_ENV)):
-        return lambda: None
-
-    class _Bar:
-        def update(self, n=1):
-            _crash_once()
-            if on_frames is not None:
-                on_frames(n)
-
-        def close(self):
-            pass
-
-    pipeline._progress = lambda total, enabled, desc: _Bar()
-
-    def restore():
-        pipeline._progress = orig
-
-    return restore
 
 
 def _render(job: Job, v: Variant, out: Path, sequence: str | None = None, weather: str | None = None,
-            density: float | None = None, hooked: bool = False) -> Path:
-    from generator.pipeline import RenderOptions, render_sequence
-
+            density: float | None = None, on_frame=None) -> Path:
     kw = job.render_kwargs(v)
     if weather is not None:
         kw.update(weather=weather, density=density)
     if sequence is not None:
         kw["sequence"] = sequence
-    # progress=True only feeds the frame hook (the pipeline's own bar is replaced by it).
-    kw.update(out_dir=str(out), overwrite=True, progress=hooked, inside_batch=True)
-    return render_sequence(RenderOptions(**kw))
+    # No bar inside a worker: the driver draws one bar for the whole batch from `on_frame`.
+    kw.update(out_dir=str(out), overwrite=True, progress=False, inside_batch=True)
+    return render_sequence(RenderOptions(**kw), on_frame=on_frame)
 
 
-def run_job(job_dict: dict, out_dir: str, on_frames=None) -> dict:
-    """Make every variant of a job exist and be complete. Returns counts and seconds."""
+def run_job(job_dict: dict, out_dir: str, on_frame=None) -> dict:
+    """Make every variant of a job exist and be complete. Returns counts and seconds.
+
+    `on_frame(k, total)` is called after each frame a clean render hands to the writer
+    (generator.pipeline.render_sequence); composited weather variants are counted in the result only."""
     job = Job.from_dict(job_dict)
     out = Path(out_dir)
     t0 = time.perf_counter()
@@ -219,23 +169,20 @@ def run_job(job_dict: dict, out_dir: str, on_frames=None) -> dict:
     if not todo:
         stats["seconds"] = time.perf_counter() - t0
         return stats
-    restore = _install_frame_hook(on_frames)
-    hooked = on_frames is not None
     try:
-        api = _weather_api()
         weathered = [v for v in todo if v.weather != "clear"]
-        if api is None or not weathered:
-            # Without the weather module's compositing (or with nothing to composite), each variant is
-            # rendered with its weather directly: byte-identical to composite-over-clean by design.
+        if not weathered:
+            # Nothing to composite: each variant is rendered with its weather directly (byte-identical
+            # to composite-over-clean by design).
             for v in todo:
-                _render(job, v, out, hooked=hooked)
+                _render(job, v, out, on_frame=on_frame)
                 stats["rendered"] += 1
                 stats["frames"] += job.frames
         else:
             clear = next((v for v in job.variants if v.weather == "clear"), None)
             if clear is not None:
                 if clear in todo:
-                    _render(job, clear, out, hooked=hooked)
+                    _render(job, clear, out, on_frame=on_frame)
                     stats["rendered"] += 1
                     stats["frames"] += job.frames
                 src_root, src_seq = out, clear.sequence
@@ -243,24 +190,26 @@ def run_job(job_dict: dict, out_dir: str, on_frames=None) -> dict:
                 src_root, src_seq = scratch_dir(out, job), "00"
                 shutil.rmtree(src_root, ignore_errors=True)
                 _render(job, job.variants[0], src_root, sequence="00", weather="clear", density=0.0,
-                        hooked=hooked)
+                        on_frame=on_frame)
                 stats["rendered"] += 1
                 stats["frames"] += job.frames
             for v in weathered:
-                api(src_root, src_seq, out, job, v, scratch_dir(out, job))
+                composite_variant(src_root, src_seq, out, job, v, scratch_dir(out, job))
                 stats["composited"] += 1
                 stats["frames"] += job.frames
             shutil.rmtree(scratch_dir(out, job), ignore_errors=True)
     except BaseException:
         # Leave nothing half-written behind (the writer removes its own staging; this catches the rest).
-        try:
-            for v in todo:
-                if variant_state(out, job, v, verify=False) != "done":
-                    clean_variant(out, v)
-            shutil.rmtree(scratch_dir(out, job), ignore_errors=True)
-        finally:
-            restore()
+        for v in todo:
+            if variant_state(out, job, v, verify=False) != "done":
+                clean_variant(out, v)
+        shutil.rmtree(scratch_dir(out, job), ignore_errors=True)
         raise
-    restore()
     stats["seconds"] = time.perf_counter() - t0
     return stats
+
+
+def failure_line(e: BaseException) -> str:
+    """How a job's exception is reported by the engines and in BatchFailed: its type and first line."""
+    text = str(e).strip().splitlines()
+    return f"{type(e).__name__}: {text[0]}" if text else type(e).__name__

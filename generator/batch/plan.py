@@ -21,7 +21,8 @@ Expansion order: preset, seed, frames, traffic, weather (the last varies fastest
 job get consecutive sequence numbers. A job is one clean render (preset, seed, frames, traffic) and its
 weather variants; each variant is one output sequence.
 
-This module imports only the standard library and PyYAML (no numpy, no renderer).
+The plan's fixed options are checked against generator.pipeline.RenderOptions (its fields and their
+types); everything else a job will ask of the renderer is checked by generator.batch.validate.
 """
 from __future__ import annotations
 
@@ -33,7 +34,12 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
+
 from generator.errors import UserError
+from generator.pipeline import RenderOptions
+from scenes.presets import list_presets
+from vo.dataset.yamlio import read_small_text, safe_load
 
 AXES = ("presets", "seeds", "frames", "traffic", "weather")
 BATCH_KEYS = ("first_sequence", "sequences", "split", "retries", "resources")
@@ -46,9 +52,7 @@ MAX_JOBS = 10000
 
 
 def _render_fields() -> dict[str, object]:
-    """RenderOptions fields and their defaults (the pipeline module imports numpy: done lazily)."""
-    from generator.pipeline import RenderOptions
-
+    """RenderOptions fields and their defaults."""
     out = {}
     for f in dataclasses.fields(RenderOptions):
         if f.default is not dataclasses.MISSING:
@@ -369,8 +373,6 @@ def _resolve_preset_files(presets: list[str], base: Path | None) -> list[str]:
     """Preset files named in a plan are relative to the plan's folder; built-in names stay names."""
     if base is None:
         return presets
-    from scenes.presets import list_presets
-
     builtin = set(list_presets())
     out = []
     for p in presets:
@@ -383,11 +385,7 @@ def _resolve_preset_files(presets: list[str], base: Path | None) -> list[str]:
 
 def load_plan_text(text: str, source: str = "plan", base: Path | None = None) -> Plan:
     """A plan from its YAML text. Numbers such as `1e9` or `1.0e9` (strings under YAML 1.1) are
-    numbers here (generator.yamlio.safe_load)."""
-    import yaml
-
-    from generator.yamlio import safe_load
-
+    numbers here (vo.dataset.yamlio.safe_load)."""
     try:
         raw = safe_load(text)
     except yaml.YAMLError as e:
@@ -444,9 +442,7 @@ def load_plan_text(text: str, source: str = "plan", base: Path | None = None) ->
 
 
 def load_plan(path: str | Path) -> Plan:
-    """A plan file: a regular file of at most 1 MiB (generator.yamlio.read_small_text)."""
-    from generator.yamlio import read_small_text
-
+    """A plan file: a regular file of at most 1 MiB (vo.dataset.yamlio.read_small_text)."""
     p = Path(path)
     if not p.exists() and not p.is_symlink():
         raise UserError(f"plan {p} does not exist")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from generator.weather.geometry import exp_so3
+from vo.se3 import so3_exp_single
 
 
 def _flow(depth, K, v, w, tau):
@@ -17,7 +17,7 @@ def _flow(depth, K, v, w, tau):
     fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
     x = (np.arange(wd, dtype=np.float32)[None, :] - np.float32(cx)) / np.float32(fx)
     y = (np.arange(h, dtype=np.float32)[:, None] - np.float32(cy)) / np.float32(fy)
-    R = exp_so3(np.asarray(w) * tau).astype(np.float32)   # camera(tau) axes in camera(0)
+    R = so3_exp_single(np.asarray(w) * tau).astype(np.float32)   # camera(tau) axes in camera(0)
     Rt = R.T
     c = (np.asarray(v) * tau).astype(np.float32)
     valid = depth > 0

@@ -8,15 +8,16 @@ the clean colour (image_*_clean), preview, calib, times, poses and vogen.yaml ex
 from __future__ import annotations
 
 import math
-import re
 import sys
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
-import yaml
+from vo.dataset.layout import META_FILE
+from vo.dataset.meta import verify_hashes
+from vo.dataset.sequence import open_sequence
 
 from generator.errors import UserError
+from generator.writer import SequenceWriter, prepare_output
 
 WRITER_KEYS = ("frames", "encodings", "poses_file", "sha256")  # added by SequenceWriter.finish
 IMAGE_FOLDERS = ("image_2", "image_3", "image_2_clean", "image_3_clean")
@@ -44,20 +45,15 @@ def read_png(path: Path) -> np.ndarray:
 
 
 def load_source(src: str, sequence: str) -> dict:
-    root = Path(src)
-    seq = root / "sequences" / sequence
-    if not re.fullmatch(r"[0-9]{2,4}", sequence or ""):  # ASCII digits only (\d matches any script's)
-        raise UserError(f"--sequence must be 2 to 4 ASCII digits 0-9 (KITTI style, e.g. 00), got {sequence!r}")
-    meta_path = seq / "vogen.yaml"
-    if not meta_path.is_file():
-        raise UserError(f"{src} has no complete vogen sequence {sequence} (no {meta_path})")
+    """The clean sequence to composite over (vo.dataset.open_sequence), and what weather needs of it."""
+    s = open_sequence(src, sequence, require_meta=True)
+    root, seq, meta = s.root, s.dir, s.meta
     try:
-        meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
         enc = dict(meta["encodings"])
         frames = int(meta["frames"])
         camera = meta["camera"]
-    except (yaml.YAMLError, KeyError, TypeError, ValueError) as e:
-        raise UserError(f"{meta_path}: unreadable metadata ({e})") from None
+    except (KeyError, TypeError, ValueError) as e:
+        raise UserError(f"{seq / META_FILE}: unreadable metadata ({e})") from None
     if "depth_2" not in enc or not (seq / "depth_2").is_dir():
         raise UserError(f"{seq} has no depth (depth_2): weather needs the depth of every pixel")
     src_kind = (meta.get("weather") or {}).get("kind", "clear")
@@ -75,18 +71,17 @@ def load_source(src: str, sequence: str) -> dict:
 def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spec,
                      inside_batch: bool = False, progress: bool = False) -> Path:
     """`progress`: a bar on stderr (`vogen weather` without --quiet; TQDM_DISABLE silences it)."""
-    from generator.pipeline import prepare_output
     from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
     from generator.weather.sequence import SequenceWeather
-    from generator.writer import SequenceWriter, decode_depth
-    from vo import kitti
+    from vo.dataset.encodings import decode_depth
+    from vo.dataset import kitti
 
     s = load_source(src, sequence)
     if Path(out_dir).resolve() == s["root"].resolve():
         raise UserError("--out must differ from SRC (the source sequence is read while DST is written)")
     meta_src = s["meta"]
     # A corrupted source would be composited into an output whose own hashes are all fine.
-    bad = kitti.verify_hashes(s["seq"], dict(meta_src.get("sha256") or {}))
+    bad = verify_hashes(s["seq"], dict(meta_src.get("sha256") or {}))
     if bad:
         more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
         raise UserError(f"source is damaged: {bad[0]}{more}; re-render it or run vogen check {src}")
@@ -100,8 +95,7 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
         raise UserError(f"{s['seq']}: {e}") from None
     if len(poses) != s["frames"]:
         raise UserError(f"{s['seq']}: {len(poses)} poses for {s['frames']} frames")
-    root = prepare_output(SimpleNamespace(out_dir=out_dir, sequence=sequence, overwrite=overwrite,
-                                          inside_batch=inside_batch))
+    root = prepare_output(out_dir, sequence, overwrite, inside_batch)
     sky = (meta_src.get("scene") or {}).get("sky_color", [168, 196, 226])
     wx = SequenceWeather(spec, s["camera"], poses, float(meta_src["fps"]), sky,
                          meta_src.get("up_in_pose_frame", [0.0, -1.0, 0.0]), s["stereo"])
@@ -121,7 +115,7 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
             writer.write_file(rel, data)
         from tqdm import tqdm
 
-        from generator.progress import bars_enabled
+        from vo.progress import bars_enabled
 
         bar = tqdm(total=n, desc=f"weather {spec.text}", unit="frame", disable=not bars_enabled(progress),
                    file=sys.stderr, dynamic_ncols=True)
@@ -150,31 +144,3 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
         raise
 
 
-def weather_cli(src, sequence, out_dir, overwrite, quiet=False, **opts) -> None:
-    import click
-
-    spec = build_spec(**opts)
-    out = weather_sequence(src, sequence, out_dir, overwrite, spec, progress=not quiet)
-    click.echo(f"wrote {spec.text} over {src} sequence {sequence} to {out}")
-
-
-def build_spec(weather="clear", density=0.0, visibility_m=None, rain_mm_h=None, exposure_ms=None,
-               airlight=None, fog_height_falloff=None, wind_mps=None, weather_seed=None, seed=None):
-    """CLI values -> WeatherSpec (UserError on bad input)."""
-    from generator.weather.spec import parse_triplet, parse_weather
-
-    over = {"visibility_m": visibility_m, "rain_mm_h": rain_mm_h,
-            "exposure_s": None if exposure_ms is None else exposure_ms / 1000.0,
-            "airlight_srgb": parse_triplet(airlight, 3, "--airlight"),
-            "fog_height_falloff": fog_height_falloff,
-            "wind_mps": parse_triplet(wind_mps, 2, "--wind-mps")}
-    spec = parse_weather(weather, density, **over)
-    if weather_seed is not None and (isinstance(weather_seed, bool) or not isinstance(weather_seed, int)
-                                     or not 0 <= weather_seed <= 2 ** 32 - 1):
-        # the streams use 32 bits of a seed (scenes.rng): larger or negative ones would alias others
-        raise UserError(f"--weather-seed must be an integer within 0..{2 ** 32 - 1}, got {weather_seed!r}")
-    spec.seed = weather_seed if weather_seed is not None else seed
-    for v in (visibility_m, rain_mm_h, exposure_ms):
-        if v is not None and not math.isfinite(v):
-            raise UserError("weather overrides must be finite numbers")
-    return spec

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from generator.weather.geometry import range_m, unit_rays
+from generator.weather.geometry import range_m, ray_norm, unit_rays
 
 
 def optical_depth(depth: np.ndarray, K: np.ndarray, beta_per_m: float, height_falloff: float = 0.0,
@@ -37,7 +37,6 @@ def transmittance_homogeneous(depth: np.ndarray, K: np.ndarray, beta_per_m: floa
     """exp(-beta r) per pixel, 0 where there is no depth (the fast path of optical_depth + transmittance)."""
     import cv2
 
-    from generator.weather.geometry import ray_norm
     from generator.weather.workspace import scratch
 
     d = np.ascontiguousarray(depth, np.float32)

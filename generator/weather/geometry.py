@@ -1,11 +1,14 @@
 """Camera geometry the effects share: ray lengths, ego motion from poses, the right view's depth,
-and counter-based random numbers for the world-fixed particle fields."""
+and the seeded random streams of the effects (with the drop field's hash constants). Rotations: vo.se3."""
 from __future__ import annotations
 
 import zlib
 from functools import lru_cache
 
 import numpy as np
+
+from scenes.rng import stream
+from vo.se3 import so3_log_single
 
 
 def K_matrix(camera: dict) -> np.ndarray:
@@ -52,24 +55,6 @@ def range_m(depth: np.ndarray, K: np.ndarray) -> np.ndarray:
 
 # -- ego motion ----------------------------------------------------------------------------------
 
-def _log_so3(R: np.ndarray) -> np.ndarray:
-    c = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    th = np.arccos(c)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if th < 1e-9:
-        return w / 2.0
-    return w * th / (2.0 * np.sin(th))
-
-
-def exp_so3(w: np.ndarray) -> np.ndarray:
-    th = float(np.linalg.norm(w))
-    if th < 1e-12:
-        return np.eye(3)
-    k = w / th
-    Kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(th) * Kx + (1 - np.cos(th)) * Kx @ Kx
-
-
 def ego_velocity(poses: np.ndarray, k: int, fps: float) -> tuple[np.ndarray, np.ndarray]:
     """Linear (m/s) and angular (rad/s) velocity of camera k, in camera k's axes, by central
     differences of the poses (one-sided at the ends; zero for a single frame)."""
@@ -81,7 +66,7 @@ def ego_velocity(poses: np.ndarray, k: int, fps: float) -> tuple[np.ndarray, np.
     Ta = np.linalg.inv(poses[k]) @ poses[a]
     Tb = np.linalg.inv(poses[k]) @ poses[b]
     v = (Tb[:3, 3] - Ta[:3, 3]) / dt
-    w = _log_so3(Ta[:3, :3].T @ Tb[:3, :3]) / dt
+    w = so3_log_single(Ta[:3, :3].T @ Tb[:3, :3]) / dt
     return v, w
 
 
@@ -131,8 +116,6 @@ def right_view(depth: np.ndarray, labels: np.ndarray | None, K: np.ndarray, base
 def effect_seed_sequence(seed: int, effect: str, *keys: int) -> np.random.SeedSequence:
     """A SeedSequence derived from the `weather` stream of `seed` (scenes.rng) for one effect and
     integer keys (frame index, camera index)."""
-    from scenes.rng import stream
-
     base = stream(seed, "weather").bit_generator.seed_seq
     return np.random.SeedSequence(base.entropy, spawn_key=(zlib.crc32(effect.encode()), *map(int, keys)))
 
@@ -145,32 +128,7 @@ def effect_key(seed: int, effect: str) -> np.uint64:
     return effect_seed_sequence(seed, effect).generate_state(1, np.uint64)[0]
 
 
+# splitmix64's constants (the finaliser's multipliers, the golden-ratio increment) for the rain drop
+# field's cell hash, which generator/weather/kernels.py compiles (_mix64, _cell_hash, _u01).
 _M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
 _GOLD = np.uint64(0x9E3779B97F4A7C15)
-
-
-def mix64(x: np.ndarray) -> np.ndarray:
-    """splitmix64 finaliser (vectorised, wrapping uint64 arithmetic)."""
-    x = x.astype(np.uint64, copy=True)
-    x ^= x >> np.uint64(30)
-    x *= _M1
-    x ^= x >> np.uint64(27)
-    x *= _M2
-    x ^= x >> np.uint64(31)
-    return x
-
-
-def hash_keys(key: np.uint64, *parts: np.ndarray) -> np.ndarray:
-    """A 64-bit hash of (key, parts...) element-wise; parts are integer arrays (broadcast)."""
-    with np.errstate(over="ignore"):
-        h = np.asarray(mix64(np.array([key], np.uint64)))
-        for p in parts:
-            h = mix64(h ^ (np.asarray(p).astype(np.int64).astype(np.uint64) + _GOLD))
-    return h
-
-
-def uniform01(h: np.ndarray, salt: int) -> np.ndarray:
-    """Uniform [0, 1) doubles from hashes and a salt."""
-    with np.errstate(over="ignore"):
-        x = mix64(h ^ np.uint64((salt * 0x632BE59BD9B4E019) & 0xFFFFFFFFFFFFFFFF))
-    return (x >> np.uint64(11)).astype(np.float64) * (1.0 / (1 << 53))

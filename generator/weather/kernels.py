@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from generator.weather.geometry import _GOLD, _M1, _M2  # one definition of the hash constants
+
 T_STEP_M = 1.0 / 32.0       # transmittance table step in range (m)
 
 
@@ -294,8 +296,6 @@ def splat_streaks(X, V, D, R, cam, vc, wc, fx, fy, cx, cy, exposure_s, coc_px_m,
 
 
 # -- the drop field ------------------------------------------------------------------------------
-
-from generator.weather.geometry import _GOLD, _M1, _M2  # noqa: E402  (one definition of the hash)
 
 _SALT = np.uint64(0x632BE59BD9B4E019)   # geometry.uniform01's salt multiplier
 

@@ -32,7 +32,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from generator.weather.geometry import hash_keys, uniform01
+from generator.weather.geometry import ray_norm
 
 N0 = 8000.0
 D_MIN_MM, D_MAX_MM, D_STEP_MM = 0.5, 6.0, 0.5
@@ -389,7 +389,6 @@ def fused_prepare(rgb, depth, semantic, K, airlight, beta_per_m, t_map=None, wet
     import cv2
 
     from generator.weather import color, kernels
-    from generator.weather.geometry import ray_norm
 
     h, w = depth.shape
     A = np.asarray(airlight, np.float32).reshape(3)

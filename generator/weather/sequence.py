@@ -13,8 +13,8 @@ SKY_LABEL = 10
 
 
 def roundtrip_poses(poses: np.ndarray) -> np.ndarray:
-    """The poses exactly as `vo.kitti.read_poses` reads them back from the written pose file."""
-    from vo import kitti
+    """The poses exactly as `vo.dataset.kitti.read_poses` reads them back from the written pose file."""
+    from vo.dataset import kitti
 
     text = " ".join(kitti.format_row(p[:3, :4].reshape(-1)) for p in np.asarray(poses, np.float64))
     m = np.array(text.split(), dtype=np.float64).reshape(-1, 3, 4)

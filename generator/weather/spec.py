@@ -165,3 +165,23 @@ def parse_triplet(text: str | None, n: int, name: str):
     if len(vals) != n:
         raise UserError(f"{name} must be {n} comma-separated numbers, got {text!r}")
     return vals
+
+
+def build_spec(weather="clear", density=0.0, visibility_m=None, rain_mm_h=None, exposure_ms=None,
+               airlight=None, fog_height_falloff=None, wind_mps=None, weather_seed=None, seed=None):
+    """CLI values -> WeatherSpec (UserError on bad input)."""
+    over = {"visibility_m": visibility_m, "rain_mm_h": rain_mm_h,
+            "exposure_s": None if exposure_ms is None else exposure_ms / 1000.0,
+            "airlight_srgb": parse_triplet(airlight, 3, "--airlight"),
+            "fog_height_falloff": fog_height_falloff,
+            "wind_mps": parse_triplet(wind_mps, 2, "--wind-mps")}
+    spec = parse_weather(weather, density, **over)
+    if weather_seed is not None and (isinstance(weather_seed, bool) or not isinstance(weather_seed, int)
+                                     or not 0 <= weather_seed <= 2 ** 32 - 1):
+        # the streams use 32 bits of a seed (scenes.rng): larger or negative ones would alias others
+        raise UserError(f"--weather-seed must be an integer within 0..{2 ** 32 - 1}, got {weather_seed!r}")
+    spec.seed = weather_seed if weather_seed is not None else seed
+    for v in (visibility_m, rain_mm_h, exposure_ms):
+        if v is not None and not math.isfinite(v):
+            raise UserError("weather overrides must be finite numbers")
+    return spec

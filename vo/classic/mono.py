@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vo.deepvo.errors import VOError
+from vo.progress import bars_enabled
 
 
 @dataclass
@@ -121,7 +122,7 @@ def run_classic_vo(frames, K: np.ndarray, opts: ClassicOptions | None = None,
     st = {"pairs": n - 1, "stationary": 0, "fallback_pairs": 0, "scale_measured": 0, "scale_reused": 0}
     prev = load(frames[0])
     h_img = prev.shape[0]
-    for k in tqdm(range(1, n), desc="vo-classic", unit="frame", disable=not progress, leave=False):
+    for k in tqdm(range(1, n), desc="vo-classic", unit="frame", disable=not bars_enabled(progress), leave=False):
         cur = load(frames[k])
         p0, p1 = match(prev, cur, opts.max_corners)
         rel = None

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vo.dataset.sequence import Sequence, open_sequence
 from vo.deepvo.errors import VOError
 from vo.deepvo.geometry import hflip_targets, pose_targets
 
@@ -45,41 +46,26 @@ def _image_files(folder: Path) -> list[Path]:
     return sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_EXTS)
 
 
-def sequence_paths(data: str | Path, seq: str, images: str = "image_2") -> tuple[Path, list[Path]]:
-    """(sequence dir, sorted image files), or a one-line VOError naming what is missing."""
+def sequence_paths(data: str | Path, seq: str, images: str = "image_2") -> tuple[Sequence, list[Path]]:
+    """(the sequence, its sorted image files in `images`), or a one-line error naming what is missing."""
     data = Path(data)
     if not data.is_dir():
         raise VOError(f"--data {data}: no such directory")
-    sdir = data / "sequences" / seq
-    if not sdir.is_dir():
-        have = sorted(p.name for p in (data / "sequences").iterdir()) if (data / "sequences").is_dir() else []
-        raise VOError(f"sequence {seq}: {sdir} does not exist"
-                      + (f" (available: {', '.join(have)})" if have else " (no DATA/sequences folder)"))
-    idir = sdir / images
+    s = open_sequence(data, seq)
+    idir = s.dir / images
     if not idir.is_dir():
-        have = sorted(p.name for p in sdir.iterdir() if p.is_dir() and _image_files(p))
-        raise VOError(f"sequence {seq}: no image folder {images!r} in {sdir}"
+        have = sorted(p.name for p in s.dir.iterdir() if p.is_dir() and _image_files(p))
+        raise VOError(f"sequence {seq}: no image folder {images!r} in {s.dir}"
                       + (f" (image folders there: {', '.join(have)})" if have else ""))
     files = _image_files(idir)
     if len(files) < 2:
         raise VOError(f"sequence {seq}: {idir} holds {len(files)} image(s); need at least 2")
-    return sdir, files
+    return s, files
 
 
 def read_sequence_poses(data: str | Path, seq: str, n_frames: int | None = None) -> np.ndarray:
-    from vo.kitti import KittiFormatError, read_poses
-
-    path = Path(data) / "poses" / f"{seq}.txt"
-    if not path.is_file():
-        raise VOError(f"sequence {seq}: no ground-truth poses at {path}")
-    try:
-        poses = read_poses(path)
-    except KittiFormatError as e:
-        raise VOError(str(e)) from None
-    if n_frames is not None and len(poses) != n_frames:
-        raise VOError(f"sequence {seq}: {path} has {len(poses)} poses but the image folder has "
-                      f"{n_frames} frames")
-    return poses
+    """Ground-truth poses of DATA/sequences/SEQ, checked against the frame count."""
+    return open_sequence(data, seq).read_poses(n_frames)
 
 
 def load_images(files: list[Path], size: tuple[int, int]) -> np.ndarray:

@@ -58,7 +58,7 @@ def predict_sequence(ckpt_path, data, sequence: str, out: str | None, images: st
     from vo.deepvo.data import load_sequence
     from vo.deepvo.geometry import integrate
     from vo.deepvo.train import build_model_from_checkpoint, load_checkpoint, resolve_device
-    from vo.tools.vo_common import write_poses_atomic
+    from vo.dataset.kitti import write_poses_atomic
 
     if threads < 1:
         raise VOError(f"--threads {threads}: must be >= 1")

@@ -28,6 +28,7 @@ import numpy as np
 
 from vo.checkpoint_io import plain, save_atomic
 from vo.deepvo.errors import VOError
+from vo.progress import bars_enabled
 
 CKPT_VERSION = 1
 # what a resume takes from the run when the command line does not say (besides run_config)
@@ -314,7 +315,7 @@ def train(o: TrainOptions) -> dict:
         tot = np.zeros(3)
         n = 0
         pairs = 0
-        bar = tqdm(idx_batches, desc=f"epoch {epoch}/{o.epochs}", unit="batch", disable=not o.progress,
+        bar = tqdm(idx_batches, desc=f"epoch {epoch}/{o.epochs}", unit="batch", disable=not bars_enabled(o.progress),
                    leave=False, dynamic_ncols=True)
         for b in bar:
             x, y = ds.collate(b)

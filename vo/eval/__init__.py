@@ -5,7 +5,7 @@ alignment, association, statistics, and the KITTI devkit's drift metrics.
     res = evaluate(Trajectory(gt_poses), Trajectory(est_poses), align="sim3")
     res.ate_trans.rmse, res.kitti.t_rel_pct
 
-Readers for KITTI/TUM/EuRoC files live in ``vo.kitti`` and ``vo.tools.readers``.
+Readers for KITTI/TUM/EuRoC files live in ``vo.dataset.kitti`` and ``vo.tools.readers``.
 """
 from vo.eval.align import Alignment, align, umeyama
 from vo.eval.api import EvalOptions, Evaluation, evaluate, validate_rotations

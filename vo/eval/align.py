@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vo.eval.errors import DegenerateError, EvalError
-from vo.eval.lie import se3_inv
+from vo.se3 import se3_inv
 
 METHODS = ("se3", "sim3", "scale", "origin", "none")
 COLLINEAR_RATIO = 1e-10

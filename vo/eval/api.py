@@ -14,11 +14,11 @@ import numpy as np
 from vo.eval.align import Alignment, align
 from vo.eval.errors import EvalError
 from vo.eval.kitti_drift import KittiDrift, kitti_drift
-from vo.eval.lie import is_so3, project_so3, so3_deviation
 from vo.eval.metrics import APEResult, RPEResult, ape, rpe
 from vo.eval.stats import Stats, compute_stats
 from vo.eval.sync import Association, associate, drop_duplicate_stamps
 from vo.eval.trajectory import Trajectory
+from vo.se3 import is_so3, project_so3, so3_deviation
 
 
 @dataclass

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vo.eval.errors import EvalError
-from vo.eval.lie import affine_inv
+from vo.se3 import affine_inv
 
 LENGTHS = (100.0, 200.0, 300.0, 400.0, 500.0, 600.0, 700.0, 800.0)
 SPEEDS = tuple(float(s) for s in range(2, 26, 2))

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vo.eval.errors import EvalError
-from vo.eval.lie import is_so3, relative, rotation_angle
+from vo.se3 import is_so3, relative, rotation_angle
 
 RPE_UNITS = ("frames", "m")
 

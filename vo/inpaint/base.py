@@ -19,8 +19,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vo.dataset.errors import VogenError
 
-class InpaintError(ValueError):
+class InpaintError(VogenError, ValueError):
     """Bad input to an inpainter or a mask source; the message is one line."""
 
 

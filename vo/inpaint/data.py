@@ -6,49 +6,46 @@ from pathlib import Path
 
 import numpy as np
 
+from vo.dataset.encodings import decode_depth
+from vo.dataset.layout import CALIB_FILE
+from vo.dataset.sequence import Sequence, open_sequence
 from vo.inpaint.base import InpaintError
-
-DEPTH_SCALE = 256.0   # vogen's depth_2 encoding: uint16 metres * 256 (generator/writer.py)
 
 
 @dataclass
 class SequenceInfo:
-    root: Path
-    seq: str
-    seq_dir: Path
+    """What inpainting reads of a sequence (vo.dataset.Sequence) with its calibration and poses
+    loaded: K and poses are None where the files are absent (a plain image sequence)."""
+    sequence: Sequence
     frames: int
     K: np.ndarray | None
     poses: np.ndarray | None
 
+    @property
+    def seq(self) -> str:
+        return self.sequence.name
+
+    @property
+    def seq_dir(self) -> Path:
+        return self.sequence.dir
+
+    @property
+    def meta(self) -> dict | None:
+        return self.sequence.meta
+
     def path(self, folder: str, i: int) -> Path:
-        return self.seq_dir / folder / f"{i:06d}.png"
+        return self.sequence.frame_path(folder, i)
 
 
-def open_sequence(data: str | Path, seq: str, image_folder: str = "image_2") -> SequenceInfo:
-    from vo import kitti
-
-    root = Path(data)
-    sdir = root / "sequences" / seq
-    if not sdir.is_dir():
-        raise InpaintError(f"{root} has no sequence {seq!r} (expected {sdir})")
-    idir = sdir / image_folder
-    n = len(sorted(idir.glob("*.png"))) if idir.is_dir() else 0
+def load_inputs(data: str | Path, seq: str, image_folder: str = "image_2") -> SequenceInfo:
+    """The sequence through vo.dataset.open_sequence; its frame count from `image_folder`."""
+    s = open_sequence(data, seq)
+    n = len(s.frame_files(image_folder))
     if n == 0:
-        raise InpaintError(f"{idir}: no PNG frames")
-    K = None
-    if (sdir / "calib.txt").is_file():
-        try:
-            K = kitti.read_calib(sdir / "calib.txt")["P2"][:, :3].copy()
-        except kitti.KittiFormatError as e:
-            raise InpaintError(str(e)) from None
-    poses = None
-    pfile = root / "poses" / f"{seq}.txt"
-    if pfile.is_file():
-        try:
-            poses = kitti.read_poses(pfile)
-        except kitti.KittiFormatError as e:
-            raise InpaintError(str(e)) from None
-    return SequenceInfo(root, seq, sdir, n, K, poses)
+        raise InpaintError(f"{s.dir / image_folder}: no PNG frames")
+    K = s.K() if (s.dir / CALIB_FILE).is_file() else None
+    poses = s.read_poses() if s.poses_file.is_file() else None
+    return SequenceInfo(s, n, K, poses)
 
 
 def read_image(path: Path) -> np.ndarray:
@@ -66,7 +63,7 @@ def read_depth(path: Path) -> np.ndarray:
     d = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if d is None or d.ndim != 2:
         raise InpaintError(f"{path}: missing or not a uint16 depth PNG")
-    return d.astype(np.float32) / DEPTH_SCALE
+    return decode_depth(d)
 
 
 def read_mask(path: Path) -> np.ndarray:

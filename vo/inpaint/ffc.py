@@ -165,9 +165,11 @@ def count_params(model) -> int:
     return sum(p.numel() for p in model.parameters())
 
 
-def load_checkpoint(path, kind: str = CKPT_KIND):
+def load_checkpoint(path, kind: str = CKPT_KIND, build=None):
     """-> (model in eval mode, checkpoint dict).  Any mismatch is an InpaintError (one line).  Loaded
-    weights-only: a file that needs more than tensors and plain values (it could run code) is refused."""
+    weights-only: a file that needs more than tensors and plain values (it could run code) is refused.
+    `build`: config -> model for this kind (default: the FFC's build_model; the segmentation net
+    passes its own, so this module never imports segnet)."""
     from pathlib import Path
 
     from vo.checkpoint_io import load_plain
@@ -182,11 +184,7 @@ def load_checkpoint(path, kind: str = CKPT_KIND):
     if ck.get("version") != CKPT_VERSION:
         raise InpaintError(f"checkpoint {p} has format version {ck.get('version')}, expected {CKPT_VERSION}")
     cfg = ck.get("config", {})
-    if kind == CKPT_KIND:
-        model = build_model(cfg)
-    else:
-        from vo.inpaint.segnet import build_segnet
-        model = build_segnet(cfg)
+    model = (build or build_model)(cfg)
     try:
         model.load_state_dict(ck["model"])
     except (RuntimeError, KeyError) as e:

@@ -22,10 +22,12 @@ from pathlib import Path
 import numpy as np
 
 from vo.inpaint.base import NEEDS_CKPT, Frame, InpaintError, METHODS, get_inpainter
-from vo.inpaint.data import open_sequence, read_depth, read_image
+from vo.inpaint.data import load_inputs, read_depth, read_image
 from vo.inpaint.masks import FolderMaskSource, SegNetMaskSource, SemanticMaskSource, dilate
-from vo import kitti
-from vo.kitti import sha256_file
+from vo.dataset import kitti
+from vo.dataset import meta as meta_io
+from vo.dataset.layout import META_FILE
+from vo.dataset.meta import sha256_file
 
 OUT_FOLDER = "inpainted_2"
 MASK_SOURCES = ("auto", "gt", "semantic", "segnet")
@@ -65,8 +67,8 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
     if method in NEEDS_CKPT and ckpt is None:
         raise InpaintError(f"method {method!r} needs --ckpt (best.pt of vogen train-inpaint)")
     _check_options(dilate_px, radius, n_frames, threads, seg_threshold)
-    info = open_sequence(data, seq)
-    meta = _read_meta(info.seq_dir)
+    info = load_inputs(data, seq)
+    meta = info.meta
     masks, source = make_mask_source(info, mask_source, seg_ckpt, seg_threshold)
     kwargs = {"radius": radius, "n_frames": n_frames}
     if method in NEEDS_CKPT:
@@ -183,22 +185,6 @@ def _check_options(dilate_px, radius, n_frames, threads, seg_threshold) -> None:
         raise InpaintError(f"--seg-threshold {t:g}: must be a probability strictly between 0 and 1")
 
 
-def _read_meta(seq_dir: Path) -> dict | None:
-    """vogen.yaml of the sequence, or None (not a vogen sequence: real KITTI has none)."""
-    import yaml
-
-    meta_p = seq_dir / "vogen.yaml"
-    if not meta_p.is_file():
-        return None
-    try:
-        meta = yaml.safe_load(meta_p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
-        raise InpaintError(f"{meta_p}: unreadable ({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
-    if not isinstance(meta, dict):
-        raise InpaintError(f"{meta_p}: not a vogen.yaml mapping")
-    return meta
-
-
 def verify_source(seq_dir: Path, meta: dict, inputs: list[str]) -> int:
     """Check the files this run reads against the digests vogen.yaml lists under `sha256:`.
 
@@ -208,7 +194,7 @@ def verify_source(seq_dir: Path, meta: dict, inputs: list[str]) -> int:
     naming it."""
     hashes = meta.get("sha256")
     if not isinstance(hashes, dict) or not hashes:
-        raise InpaintError(f"{seq_dir / 'vogen.yaml'}: no sha256 list to verify the source against")
+        raise InpaintError(f"{seq_dir / META_FILE}: no sha256 list to verify the source against")
     n = 0
     for rel, digest in hashes.items():
         rel = str(rel)
@@ -232,7 +218,7 @@ def _record_in_meta(seq_dir: Path, meta: dict, hashes: dict, record: dict, timin
     """Record the method and the new files' sha256 in vogen.yaml (atomically).  The run's wall time
     goes under the top-level `timing:` key, apart from the data's description: it differs from run to
     run, and tools that compare datasets (regress, determinism checks) ignore `timing`."""
-    meta_p = seq_dir / "vogen.yaml"
+    meta_p = seq_dir / META_FILE
     meta = dict(meta)
     enc = dict(meta.get("encodings", {}))
     enc[OUT_FOLDER] = f"png rgb8 sRGB, dynamic actors inpainted ({record['method']})"
@@ -247,7 +233,7 @@ def _record_in_meta(seq_dir: Path, meta: dict, hashes: dict, record: dict, timin
     meta["timing"] = {**(old_timing if isinstance(old_timing, dict) else {}), **timing}
     tmp = seq_dir / ".vogen.yaml.inpaint.tmp"
     try:
-        tmp.write_text(kitti.dump_metadata(meta), encoding="utf-8")
+        tmp.write_text(meta_io.dump_metadata(meta), encoding="utf-8")
         os.replace(tmp, meta_p)
     except OSError as e:
         tmp.unlink(missing_ok=True)

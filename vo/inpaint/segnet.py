@@ -47,7 +47,7 @@ def build_segnet(config: dict):
 def load_segnet(path):
     from vo.inpaint.ffc import load_checkpoint
 
-    model, _ = load_checkpoint(path, kind=SEG_KIND)
+    model, _ = load_checkpoint(path, kind=SEG_KIND, build=build_segnet)
     return model
 
 

@@ -45,11 +45,11 @@ class TrainArgs:
 
 
 def _load_sequences(data, sequences, model: str):
-    from vo.inpaint.data import open_sequence, read_image, read_mask
+    from vo.inpaint.data import load_inputs, read_image, read_mask
 
     frames = []
     for seq in sequences:
-        info = open_sequence(data, seq)
+        info = load_inputs(data, seq)
         need = ["background_2"] if model == "ffc" else ["semantic_2"]
         for f in need:
             if not (info.seq_dir / f).is_dir():
@@ -309,7 +309,8 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
     if args.init and not resume:
         from vo.inpaint.ffc import load_checkpoint
 
-        init_model, init_ck = load_checkpoint(args.init, kind=kind)
+        init_model, init_ck = load_checkpoint(args.init, kind=kind,
+                                              build=build_model if args.model == "ffc" else build_segnet)
         if init_ck.get("config") != args.config:
             raise InpaintError(f"--init {args.init}: its configuration {init_ck.get('config')} differs from "
                                f"this run's {args.config}")

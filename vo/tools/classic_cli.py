@@ -3,52 +3,24 @@ from __future__ import annotations
 
 import click
 
-from vo.tools.vo_common import one_line_command
-
-PROG = "vogen vo-classic"
-
-
-def camera_height_of(seq_dir) -> float | None:
-    """camera.height_m from a vogen sequence's vogen.yaml, or None (real KITTI has none)."""
-    from pathlib import Path
-
-    p = Path(seq_dir) / "vogen.yaml"
-    if not p.is_file():
-        return None
-    try:
-        import yaml
-
-        h = (yaml.safe_load(p.read_text()) or {}).get("camera", {}).get("height_m")
-        return float(h) if h is not None else None
-    except Exception:  # noqa: BLE001 - a broken yaml just means "unknown"
-        return None
-
 
 def run_on_sequence(data, sequence, images="image_2", features="klt", scale="height", camera_height=None,
                     progress=False):
     """Returns (poses, stats, camera_height_used)."""
     from vo.classic import ClassicOptions, run_classic_vo
     from vo.deepvo.data import read_sequence_poses, sequence_paths
-    from vo.deepvo.errors import VOError
-    from vo.kitti import KittiFormatError, read_calib
 
-    sdir, files = sequence_paths(data, sequence, images)
-    calib = sdir / "calib.txt"
-    if not calib.is_file():
-        raise VOError(f"sequence {sequence}: no calib.txt in {sdir}")
-    try:
-        c = read_calib(calib)
-    except KittiFormatError as e:
-        raise VOError(str(e)) from None
-    K = c["P2"][:3, :3]      # the left colour camera; a rectified rig's P0..P3 share K
-    h = camera_height if camera_height is not None else (camera_height_of(sdir) or 1.65)
+    seq, files = sequence_paths(data, sequence, images)
+    K = seq.K()      # the left colour camera; a rectified rig's P0..P3 share K
+    # vogen.yaml's camera height (real KITTI has none: its 1.65 m)
+    h = camera_height if camera_height is not None else float((seq.camera or {}).get("height_m") or 1.65)
     gt = read_sequence_poses(data, sequence, len(files)) if scale == "gt" else None   # the oracle only
     o = ClassicOptions(features=features, scale=scale, camera_height=h)
     poses = run_classic_vo(files, K, o, gt_poses=gt, progress=progress)
     return poses, o.stats, h
 
 
-@click.command(cls=one_line_command(PROG), context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.option("--data", required=True, type=click.Path(), help="Dataset root.")
 @click.option("--sequence", required=True, help="Sequence NN.")
 @click.option("--images", default="image_2", show_default=True, help="Image folder inside the sequence.")
@@ -62,7 +34,7 @@ def run_on_sequence(data, sequence, images="image_2", features="klt", scale="hei
 @click.option("--out", required=True, type=click.Path(dir_okay=False), help="Output KITTI pose file.")
 def classic_command(data, sequence, images, features, scale, camera_height, quiet, out):
     """Monocular feature VO: KLT/ORB, essential matrix (RANSAC), recoverPose, metric scale."""
-    from vo.tools.vo_common import write_poses_atomic
+    from vo.dataset.kitti import write_poses_atomic
 
     poses, st, h = run_on_sequence(data, sequence, images, features, scale, camera_height, progress=not quiet)
     write_poses_atomic(out, poses)              # temp file + rename: a failure keeps the old file

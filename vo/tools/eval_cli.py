@@ -6,34 +6,9 @@ expected failure (bad file, bad option, degenerate input) is one line on stderr 
 """
 from __future__ import annotations
 
-import sys
 
 import click
 
-PROG = "vogen eval"
-
-
-class _OneLineErrors(click.Command):
-    """Usage errors too become one line ("vogen eval: error: ...") and exit status 2."""
-
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        try:
-            rv = super().main(args=args, prog_name=prog_name or PROG, complete_var=complete_var,
-                              standalone_mode=False, **extra)
-        except click.exceptions.Exit as e:      # pragma: no cover - click returns it instead
-            sys.exit(e.exit_code)
-        except click.ClickException as e:
-            _fail(f"{e.format_message()} (see --help)")
-        except click.Abort:
-            _fail("aborted")
-        if standalone_mode:
-            sys.exit(rv if isinstance(rv, int) else 0)
-        return rv
-
-
-def _fail(message: str):
-    click.echo(f"{PROG}: error: {message}", err=True)
-    sys.exit(2)
 
 
 def _fmt(v, spec=".6f"):
@@ -116,7 +91,7 @@ def _comparison_table(evs, labels) -> str:
     return "\n".join(out)
 
 
-@click.command(cls=_OneLineErrors, name="eval", context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(name="eval", context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("gt", metavar="GT")
 @click.argument("estimates", metavar="EST [EST ...]", nargs=-1, required=True)
 @click.option("--format", "fmt", type=click.Choice(["auto", "kitti", "tum", "euroc"]), default="auto",
@@ -160,17 +135,9 @@ def eval_command(gt, estimates, fmt, est_format, times, align_method, align_firs
     Numbers match evo (APE/RPE, same alignment and pair rules) and the KITTI odometry devkit
     (t_rel, r_rel over 100-800 m segments). Several estimates give one comparison table.
     """
-    from generator.errors import UserError
-    from vo.eval.errors import EvalError
-    from vo.kitti import KittiFormatError
-    from vo.tools.readers import TrajectoryFormatError
-
-    try:
-        _run(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_delta, rpe_unit,
-             all_pairs, pairs_from_reference, max_diff, offset, devkit_precision, orthonormalize,
-             as_json, dedupe, plot_dir, overwrite)
-    except (EvalError, TrajectoryFormatError, KittiFormatError, UserError) as e:
-        _fail(str(e).replace("\n", " "))
+    _run(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_delta, rpe_unit,
+         all_pairs, pairs_from_reference, max_diff, offset, devkit_precision, orthonormalize,
+         as_json, dedupe, plot_dir, overwrite)
 
 
 def _check_options(rpe_delta, rpe_unit, align_method, align_first, max_diff, offset):

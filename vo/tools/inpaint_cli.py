@@ -1,49 +1,16 @@
 """`vogen inpaint` and `vogen train-inpaint` (see vo.inpaint).  Heavy modules are imported inside the
-commands; every expected failure is one line on stderr and exit status 2."""
+commands; every expected failure is a VogenError, one line and exit status 2 at the `vogen` boundary."""
 from __future__ import annotations
 
 import re
-import sys
 
 import click
-
-
-def _one_line(prog: str):
-    class OneLine(click.Command):
-        def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-            try:
-                rv = super().main(args=args, prog_name=prog_name or prog, complete_var=complete_var,
-                                  standalone_mode=False, **extra)
-            except click.exceptions.Exit as e:
-                sys.exit(e.exit_code)
-            except click.ClickException as e:
-                _fail(prog, f"{e.format_message()} (see --help)")
-            except click.Abort:
-                _fail(prog, "aborted")
-            except KeyboardInterrupt:
-                _fail(prog, "interrupted")
-            except Exception as e:                       # our own one-line errors
-                from vo.inpaint.base import InpaintError
-
-                if isinstance(e, (InpaintError, OSError)):
-                    _fail(prog, str(e).splitlines()[0] if str(e) else type(e).__name__)
-                raise
-            if standalone_mode:
-                sys.exit(rv if isinstance(rv, int) else 0)
-            return rv
-
-    return OneLine
-
-
-def _fail(prog, message):
-    click.echo(f"{prog}: error: {message}", err=True)
-    sys.exit(2)
 
 
 METHOD_NAMES = ("telea", "ns", "reproject", "ffc", "reproject+ffc", "reproject+telea")
 
 
-@click.command(cls=_one_line("vogen inpaint"), context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.option("--data", required=True, type=click.Path(), help="Dataset root (DATA/sequences/NN).")
 @click.option("--sequence", required=True, help="Sequence NN.")
 @click.option("--method", required=True, help=f"One of: {', '.join(METHOD_NAMES)}.")
@@ -89,7 +56,7 @@ def _split_seqs(values) -> list[str]:
     return out
 
 
-@click.command(cls=_one_line("vogen train-inpaint"), context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.option("--data", required=True, type=click.Path(), help="Dataset root of the training renders.")
 @click.option("--sequences", required=True, multiple=True, help="Sequences: 10,11,12 (or repeat the option).")
 @click.option("--out", required=True, type=click.Path(file_okay=False), help="Run directory.")

@@ -3,12 +3,10 @@ from __future__ import annotations
 
 import click
 
-from vo.tools.vo_common import one_line_command
-
-PROG = "vogen predict"
 
 
-@click.command(cls=one_line_command(PROG), context_settings={"help_option_names": ["-h", "--help"]})
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.option("--ckpt", required=True, type=click.Path(), help="RUN_DIR/best.pt (or any epoch_NNN.pt).")
 @click.option("--data", required=True, type=click.Path(), help="Dataset root.")
 @click.option("--sequence", required=True, help="Sequence NN.")

@@ -1,8 +1,8 @@
-"""Trajectory readers for TUM and EuRoC files, and KITTI through vo.kitti (the one KITTI module).
+"""Trajectory readers for TUM and EuRoC files, and KITTI through vo.dataset.kitti (the one KITTI module).
 
 Every reader is strict and returns a vo.eval.Trajectory whose ``lines`` are the 1-based file lines,
 so later checks (unsorted stamps, invalid rotations) can name them too.  Errors are
-TrajectoryFormatError (or vo.kitti.KittiFormatError) with one line "FILE:LINE: problem".
+TrajectoryFormatError (or vo.dataset.kitti.KittiFormatError) with one line "FILE:LINE: problem".
 
 * TUM: ``timestamp tx ty tz qx qy qz qw`` (quaternion w last), separated by spaces, tabs or
   commas; ``#`` lines and blank lines are skipped.
@@ -22,15 +22,16 @@ from pathlib import Path
 
 import numpy as np
 
-from vo import kitti
-from vo.kitti import parse_finite
+from vo.dataset import kitti
+from vo.dataset.errors import VogenError
+from vo.dataset.kitti import parse_finite
 from vo.eval.trajectory import Trajectory
 
 FORMATS = ("kitti", "tum", "euroc")
 _SPLIT = re.compile(r"[\s,]+")
 
 
-class TrajectoryFormatError(ValueError):
+class TrajectoryFormatError(VogenError, ValueError):
     """A trajectory file is malformed; the message names the file, the line and the problem."""
 
 
@@ -105,7 +106,7 @@ def read_euroc(path: str | Path) -> Trajectory:
 def read_kitti(path: str | Path, times: str | Path | None = None) -> Trajectory:
     path = Path(path)
     if any(ln.lstrip().startswith("#") for ln in _read_lines(path)):
-        # vo.kitti reads our own (comment-free) pose files; other tools' files may carry '#' lines
+        # vo.dataset.kitti reads our own (comment-free) pose files; other tools' files may carry '#' lines
         m, lines = _parse_table(path, 12, 12, "KITTI: a row-major 3x4 pose")
         poses = np.tile(np.eye(4), (len(m), 1, 1))
         poses[:, :3, :] = m.reshape(-1, 3, 4)

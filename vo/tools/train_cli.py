@@ -3,12 +3,10 @@ from __future__ import annotations
 
 import click
 
-from vo.tools.vo_common import one_line_command
-
-PROG = "vogen train"
 
 
-@click.command(cls=one_line_command(PROG), context_settings={"help_option_names": ["-h", "--help"]})
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.option("--data", default=None, type=click.Path(),
               help="Dataset root (DATA/sequences/NN, DATA/poses/NN.txt). Required unless --resume.")
 @click.option("--sequences", default=None, help="Training sequences, comma-separated (00,01). Required unless --resume.")

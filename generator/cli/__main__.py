@@ -1,0 +1,4 @@
+"""`python -m generator.cli ...` is `vogen ...`."""
+from generator.cli.group import main
+
+main()

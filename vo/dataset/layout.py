@@ -1,0 +1,61 @@
+"""The KITTI odometry layout as vogen writes it: folder and file names, sequence numbers.
+
+    ROOT/poses/NN.txt                     left camera pose per frame (KITTI: camera-to-world in frame 0)
+    ROOT/sequences/NN/<folder>/%06d.png   one PNG per frame and pass (ENCODINGS below)
+    ROOT/sequences/NN/calib.txt, times.txt, objects.txt, preview.png
+    ROOT/sequences/NN/vogen.yaml          written last: its presence means the sequence is complete
+"""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from vo.dataset.errors import DatasetError
+
+SEQUENCES = "sequences"
+POSES = "poses"
+META_FILE = "vogen.yaml"
+CALIB_FILE = "calib.txt"
+TIMES_FILE = "times.txt"
+OBJECTS_FILE = "objects.txt"
+PREVIEW_FILE = "preview.png"
+
+# KITTI numbers sequences 00..21; vogen allows 2 to 4 ASCII digits (never other scripts' digits).
+SEQUENCE_RE = re.compile(r"[0-9]{2,4}")
+
+# folder -> encoding, as documented in vogen.yaml's `encodings` (the text is part of the format).
+ENCODINGS = {
+    "image_2": "png rgb8 sRGB",
+    "image_3": "png rgb8 sRGB",
+    "depth_2": "png uint16 z-depth metres*256, 0 = no depth",
+    "instance_2": "png uint16 instance id, 0 = stuff, stable across frames",
+    "semantic_2": "png uint8 Cityscapes trainId, 10 = sky, 255 = void",
+    "mask_2": "png uint8 255 = dynamic actor, 0 = static",
+    "background_2": "png rgb8 sRGB, dynamic actors removed",
+    "background_depth_2": "png uint16 z-depth metres*256, dynamic actors removed",
+    # only in weathered sequences: the colour before the weather
+    "image_2_clean": "png rgb8 sRGB, clean render (before weather)",
+    "image_3_clean": "png rgb8 sRGB, clean render (before weather)",
+}
+
+
+def is_sequence_name(name) -> bool:
+    return isinstance(name, str) and SEQUENCE_RE.fullmatch(name) is not None
+
+
+def check_sequence_name(name, flag: str = "--sequence") -> str:
+    if not is_sequence_name(name):
+        raise DatasetError(f"{flag} must be 2 to 4 ASCII digits 0-9 (KITTI style, e.g. 00), got {name!r}")
+    return name
+
+
+def sequence_dir(root: str | Path, sequence: str) -> Path:
+    return Path(root) / SEQUENCES / sequence
+
+
+def poses_path(root: str | Path, sequence: str) -> Path:
+    return Path(root) / POSES / f"{sequence}.txt"
+
+
+def frame_name(index: int) -> str:
+    return f"{index:06d}.png"
