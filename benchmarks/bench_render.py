@@ -2,10 +2,14 @@
 output written, the share of each stage, and peak memory for 100 and 1000 frames.
 
     .venv/bin/python benchmarks/bench_render.py [--frames 100 1000] [--preset town] [--traffic 0 60]
+        [--flow both|on|off] [--width 1241 --height 376]
 
 `--traffic` levels (default 0 = empty streets, the historical baseline); with several levels each
 frame count runs at each level and the frame-rate ratio to the first level is printed (target for
 --traffic 60: >= 70 % of the empty-street rate).
+
+`--flow both` (default) renders each case with and without the optical flow and disparity ground truth
+(flow_2, flow_2_back, flow_3, disp_2; `vogen render --no-flow`) side by side and prints its cost.
 
 Each run is a separate process (peak RSS is per process), rendering into a temporary folder.
 Target on a 2-core machine: >= 5 frames/s for the default preset, memory flat in sequence length.
@@ -23,7 +27,9 @@ CHILD = r"""
 import json, resource, sys, time
 from generator.pipeline import RenderOptions, render_sequence
 frames, preset, out, traffic = int(sys.argv[1]), sys.argv[2], sys.argv[3], float(sys.argv[4])
-o = RenderOptions(preset=preset, frames=frames, out_dir=out, progress=False, preview=True, traffic=traffic)
+flow, width, height = sys.argv[5] == "on", int(sys.argv[6]), int(sys.argv[7])
+o = RenderOptions(preset=preset, frames=frames, out_dir=out, progress=False, preview=True, traffic=traffic,
+                  flow=flow, width=width, height=height)
 t0 = time.perf_counter()
 render_sequence(o)
 wall = time.perf_counter() - t0
@@ -33,10 +39,11 @@ print(json.dumps({"wall": wall, "stages": o.stage_times, "cpu": ru.ru_utime + ru
 """
 
 
-def run(frames: int, preset: str, traffic: float = 0.0) -> dict:
+def run(frames: int, preset: str, traffic: float = 0.0, flow: str = "on", width: int = 1241,
+        height: int = 376) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        r = subprocess.run([sys.executable, "-c", CHILD, str(frames), preset, tmp, str(traffic)],
-                           capture_output=True, text=True)
+        r = subprocess.run([sys.executable, "-c", CHILD, str(frames), preset, tmp, str(traffic), flow, str(width),
+                            str(height)], capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"render failed:\n{r.stderr}")
         return json.loads(r.stdout.strip().splitlines()[-1])
@@ -48,18 +55,24 @@ def main() -> None:
     ap.add_argument("--preset", default="town")
     ap.add_argument("--traffic", type=float, nargs="+", default=[0.0],
                     help="traffic levels 0..100 (0 = empty streets); the first is the reference")
+    ap.add_argument("--flow", choices=("both", "on", "off"), default="both",
+                    help="optical flow + disparity ground truth: with and without side by side (both), or one")
+    ap.add_argument("--width", type=int, default=1241)
+    ap.add_argument("--height", type=int, default=376)
     args = ap.parse_args()
-    print(f"vogen render benchmark: preset {args.preset}, 1241x376, stereo, all outputs written")
+    print(f"vogen render benchmark: preset {args.preset}, {args.width}x{args.height}, stereo, all outputs written")
     ref: dict = {}
-    for n, lvl in [(n, lvl) for n in args.frames for lvl in args.traffic]:
-        res = run(n, args.preset, lvl)
+    results: dict = {}
+    flows = ["off", "on"] if args.flow == "both" else [args.flow]
+    for n, lvl, flow in [(n, lvl, f) for n in args.frames for lvl in args.traffic for f in flows]:
+        res = run(n, args.preset, lvl, flow, args.width, args.height)
         st = res["stages"]
-        loop = st["render"] + st["write_wait"]
+        loop = st["render"] + st["write_wait"] + st.get("flow", 0.0)
         rate = n / res["wall"]
-        ref.setdefault(n, (rate, res["cpu"]))
-        print(f"\n{n} frames, --traffic {lvl:g}: wall {res['wall']:.1f} s, {rate:.2f} frames/s overall "
-              f"({100 * rate / ref[n][0]:.0f} % of --traffic {args.traffic[0]:g}; by CPU time "
-              f"{100 * ref[n][1] / res['cpu']:.0f} %), "
+        ref.setdefault((n, flow), (rate, res["cpu"]))
+        print(f"\n{n} frames, --traffic {lvl:g}, flow {flow}: wall {res['wall']:.1f} s, {rate:.2f} frames/s overall "
+              f"({100 * rate / ref[n, flow][0]:.0f} % of --traffic {args.traffic[0]:g}; by CPU time "
+              f"{100 * ref[n, flow][1] / res['cpu']:.0f} %), "
               f"{n / loop:.2f} frames/s in the frame loop; peak RSS {res['maxrss_mb']:.0f} MB")
         print(f"  CPU time {res['cpu']:.1f} s = {1000 * res['cpu'] / n:.0f} ms/frame (all threads); "
               f"on 2 otherwise idle cores that bounds the rate at {2 * n / res['cpu']:.1f} frames/s "
@@ -69,10 +82,24 @@ def main() -> None:
               f"finish {st['finish']:.2f} s")
         total = res["wall"]
         print("  share of wall time (main thread):")
-        for name, sec in list(st["passes"].items()) + [("waiting for the encoder", st["write_wait"])]:
+        rows = list(st["passes"].items()) + [("waiting for the encoder", st["write_wait"])]
+        if "flow" in st:
+            rows += [("flow: image_3 labels", st["flow_right_labels"]),
+                     ("flow: numpy", st["flow"] - st["flow_right_labels"])]
+        for name, sec in rows:
             print(f"    {name:<24} {sec:7.2f} s  {100 * sec / total:5.1f} %  {1000 * sec / n:6.1f} ms/frame")
         print(f"  PNG encoding + sha256 + write on 2 threads (overlaps rendering): {st['encode_threads']:.2f} s "
               f"thread time, {1000 * st['encode_threads'] / n:.1f} ms/frame")
+        if "flow_shares" in st:
+            sh = st["flow_shares"]
+            print(f"  forward flow (image_2): {100 * sh['valid']:.1f} % of pixels with depth valid, "
+                  f"{100 * sh['occluded']:.1f} % occluded, {100 * sh['outside']:.1f} % leave the image")
+        if flow == "on" and (n, "off") in results.get(lvl, {}):
+            off = results[lvl][n, "off"]
+            print(f"  flow cost: {n / off['wall']:.2f} -> {rate:.2f} frames/s ({100 * rate * off['wall'] / n:.0f} % "
+                  f"of the rate without flow), +{1000 * (res['wall'] - off['wall']) / n:.0f} ms/frame wall, "
+                  f"+{1000 * (res['cpu'] - off['cpu']) / n:.0f} ms/frame CPU")
+        results.setdefault(lvl, {})[n, flow] = res
 
 
 if __name__ == "__main__":

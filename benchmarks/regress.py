@@ -9,8 +9,9 @@ one of three classes:
   within tolerance   not the same bytes, but equal within TOLERANCES (below): text numbers (poses,
                      calib, times, objects.txt, vogen.yaml) relative 1e-9 or absolute 1e-12, every
                      other token equal; colour images max |diff| <= 1 code on <= 0.01 % of the pixels;
-                     depth max |diff| <= 1 unit (1/256 m); label images (semantic, instance, mask)
-                     exact. vogen.yaml's `provenance` (software versions), `timing` (seconds) and
+                     depth and disparity max |diff| <= 1 unit (1/256 m, 1/256 px); flow u, v <= 1
+                     code (1/64 px) with the valid flags exact; label images (semantic, instance,
+                     mask) exact. vogen.yaml's `provenance` (software versions), `timing` (seconds) and
                      `sha256` (each file is compared on its own) are left out;
   changed            anything else, reported with max |difference| and PSNR for images.
 
@@ -29,9 +30,12 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 import yaml
 
+from generator.errors import UserError
+from generator.pipeline import RenderOptions, render_sequence
 from vo.dataset.meta import parse_meta
 
 FROZEN_DIR = Path(__file__).resolve().parent / "frozen"
@@ -40,8 +44,9 @@ CASE_KEYS = {"name", "preset", "seed", "frames", "width", "height", "options"}
 
 # The documented tolerances of the "within tolerance" class.
 TOLERANCES = {"text_rel": 1e-9, "text_abs": 1e-12, "image_max_code": 1, "image_max_share": 1e-4,
-              "depth_max_unit": 1}
-DEPTH_FOLDERS = ("depth_2", "background_depth_2")
+              "depth_max_unit": 1, "flow_max_code": 1}
+DEPTH_FOLDERS = ("depth_2", "background_depth_2", "disp_2")
+FLOW_FOLDERS = ("flow_2", "flow_2_back", "flow_3")
 LABEL_FOLDERS = ("semantic_2", "instance_2", "mask_2")
 META_IGNORED = ("provenance", "timing", "sha256")
 
@@ -56,8 +61,6 @@ class FileChange:
 
 
 def load_cases(path: Path) -> list[dict]:
-    from generator.errors import UserError
-
     try:
         data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError) as e:
@@ -80,8 +83,6 @@ def load_cases(path: Path) -> list[dict]:
 
 def render_case(case: dict, out: Path) -> Path:
     """Render one case into `out` (the dataset root); returns the sequence folder."""
-    from generator.pipeline import RenderOptions, render_sequence
-
     opts = dict(case.get("options") or {})
     o = RenderOptions(preset=case.get("preset", "town"), seed=int(case.get("seed", 0)),
                       frames=int(case.get("frames", 3)), width=int(case.get("width", 310)),
@@ -112,8 +113,6 @@ def write_sums(path: Path, sums: dict[str, str]) -> None:
 
 
 def _read_image(path: Path):
-    import cv2
-
     return cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
 
 
@@ -141,6 +140,11 @@ def _image_within(rel: str, a: Path, b: Path) -> tuple[bool, str]:
     if folder in DEPTH_FOLDERS:
         ok = int(d.max()) <= TOLERANCES["depth_max_unit"]
         return ok, f"depth max |diff| {int(d.max())} unit(s)"
+    if folder in FLOW_FOLDERS:       # OpenCV order: valid, v, u; the valid bit is exact, u and v 1/64 px
+        flips = int(np.count_nonzero(ia[..., 0] != ib[..., 0]))
+        uv = int(np.abs(ia[..., 1:].astype(np.int64) - ib[..., 1:].astype(np.int64)).max())
+        ok = flips == 0 and uv <= TOLERANCES["flow_max_code"]
+        return ok, f"flow max |diff| {uv} code(s) (1/64 px), {flips} valid flag(s) flipped"
     share = float(np.count_nonzero(d)) / d.size
     ok = int(d.max()) <= TOLERANCES["image_max_code"] and share <= TOLERANCES["image_max_share"]
     return ok, f"max |diff| {int(d.max())} code(s) on {100 * share:.4f} % of the pixels"
@@ -262,8 +266,6 @@ def run_regress(cases_path: Path, update: bool = False, only: list[str] | None =
     if only:
         missing = set(only) - {c["name"] for c in cases}
         if missing:
-            from generator.errors import UserError
-
             raise UserError(f"no frozen case named {', '.join(sorted(missing))}")
         cases = [c for c in cases if c["name"] in only]
     changed = 0
@@ -281,17 +283,18 @@ def run_regress(cases_path: Path, update: bool = False, only: list[str] | None =
                 continue
             changes = compare(ref, Path(tmp))
             n = len(read_sums(ref / "SHA256SUMS"))
+            same = n - sum(c.status != "new" for c in changes)      # reference files with the same bytes
             hard = [c for c in changes if c.status != "within-tolerance" or exact]
             if not changes:
                 echo(f"{case['name']}: identical ({n} files)")
                 continue
             if not hard:
-                echo(f"{case['name']}: equal within tolerance ({n - len(changes)} of {n} files identical, "
+                echo(f"{case['name']}: equal within tolerance ({same} of {n} files identical, "
                      f"{len(changes)} within tolerance)")
             else:
                 changed += 1
                 echo(f"{case['name']}: changed ({len(hard)} file(s) {'moved' if update else 'changed'}"
-                     f"{', identical bytes demanded' if exact else ''}; {n - len(changes)} of {n} identical)")
+                     f"{', identical bytes demanded' if exact else ''}; {same} of {n} identical)")
             for ch in changes:
                 extra = f"  {ch.detail}" if ch.detail else ""
                 if ch.psnr_db is not None and ch.status == "changed":

@@ -37,10 +37,15 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import yaml
+from tqdm import tqdm
 
+from vo.dataset import kitti
 from vo.dataset.errors import VogenError
 from vo.dataset.layout import META_FILE
+from vo.eval import EvalError, Trajectory, evaluate
+from vo.progress import bars_enabled
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "robustness.yaml"
 WORLD_KEYS = ("traffic", "road_roughness")      # conditions that need their own render
@@ -264,11 +269,6 @@ class Grid:
 
     # -- the grid -----------------------------------------------------------------------------------
     def run(self) -> list[dict]:
-        from tqdm import tqdm
-
-        from vo.dataset import kitti
-        from vo.eval import EvalError, Trajectory, evaluate
-
         conds, systems = self.cfg["conditions"], self.cfg["systems"]
         ready = []
         for s in systems:
@@ -282,8 +282,6 @@ class Grid:
         rows = []
         clean_est: dict = {}     # (sequence, system) -> the estimate on the clean condition
         total = len(self.cfg["sequences"]) * len(conds) * len(ready)
-        from vo.progress import bars_enabled
-
         bar = tqdm(total=total, desc="robustness grid", unit="run", file=sys.stderr,
                    disable=not bars_enabled(self.progress))
         for seq in self.cfg["sequences"]:
@@ -341,8 +339,6 @@ def _diagnostics(gt, est, clean_est) -> dict:
     """Path length of the estimate / the ground truth's (a scale bias shows here), and the RMS distance
     (m, frame-0 referenced, unaligned) of the estimate from the same system's clean estimate: how much the
     perturbation changed the output, whether or not that moved it towards the truth."""
-    import numpy as np
-
     def length(p):
         return float(np.linalg.norm(np.diff(p[:, :3, 3], axis=0), axis=1).sum())
 
@@ -450,13 +446,12 @@ def write_reports(rows: list[dict], out: Path, stage_seconds: dict, echo=print, 
 
 
 def _plots(rows: list[dict], out: Path) -> None:
+    # not at the top: matplotlib.use("Agg") is process-wide and must precede pyplot's import, so it is
+    # chosen here, when the report is drawn, not for every importer of this module
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
-
-    from vo.dataset import kitti
 
     systems = sorted({r["system"] for r in rows})
 

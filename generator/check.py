@@ -1,6 +1,7 @@
 """`vogen check`: verify a rendered dataset against its own `vogen.yaml`."""
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import cv2
@@ -11,9 +12,11 @@ from vo.dataset.layout import META_FILE, SEQUENCE_RE
 from vo.dataset.meta import read_meta, resolve_relative, verify_hashes
 
 from generator.errors import UserError
+from generator.writer import interrupted_leftovers, recover_interrupted
 
-_PNG_KIND = {  # encoding prefix -> (channels, dtype)
+_PNG_KIND = {  # encoding prefix -> (channels, dtype); the first matching prefix wins
     "png rgb8": (3, np.uint8),
+    "png uint16x3": (3, np.uint16),   # KITTI flow (flow_2, flow_2_back, flow_3)
     "png uint16": (1, np.uint16),
     "png uint8": (1, np.uint8),
 }
@@ -99,10 +102,6 @@ def check_dataset(root: str, sequence: str | None = None, repair: bool = False) 
     a render that was killed (`incomplete: interrupted render`; `repair` removes it or puts the old
     sequence back, as the next render of that sequence would), and a batch folder whose index.csv
     lists sequences that are not there."""
-    import csv
-
-    from generator.writer import interrupted_leftovers, recover_interrupted
-
     root_p = Path(root)
     seq_root = root_p / "sequences"
     if not seq_root.is_dir():

@@ -1,6 +1,7 @@
 """scene preset -> World -> Simulation -> Frames -> Writer: one `vogen render`."""
 from __future__ import annotations
 
+import math
 import os
 import re
 import sys
@@ -9,13 +10,26 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from generator import __version__
 from generator.errors import UserError
+from generator.flow import FlowPasses, FrameGeometry
+from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
 from generator.provenance import provenance
+from generator.render import Renderer, configure_gl
+from generator.simulation import SimulationInputError, check_step_budget, resolve_params, simulate_ego
+from generator.traffic import (OBJECTS_HEADER, TrafficInputError, TrafficScene, default_level, object_lines,
+                               parked_cars, parked_objects, road_ground)
+from generator.weather.sequence import SequenceWeather, roundtrip_poses
 from generator.weather.spec import build_spec
-from generator.writer import prepare_output
+from generator.writer import SequenceWriter, prepare_output
+from scenes.presets import load_preset
+from vo.dataset import kitti
+from vo.dataset.encodings import decode_depth, encode_depth
 from vo.dataset.meta import round_metadata as kitti_round
+from vo.log import get_logger
+from vo.progress import bars_enabled
 
 # KITTI odometry sequence 00, P2 (the left colour camera), at 1241 x 376.
 KITTI_WIDTH, KITTI_HEIGHT = 1241, 376
@@ -50,6 +64,7 @@ class RenderOptions:
     road_roughness: float | str = 0.0    # 0..100; 0 = smooth road
     mask_parked: bool = False            # parked cars into mask_2 too
     preview: bool = True
+    flow: bool = True                    # flow_2, flow_2_back, flow_3, disp_2 (generator/flow.py)
     baseline_m: float = KITTI_BASELINE_M
     height_m: float = CAMERA_HEIGHT_M
     progress: bool = True
@@ -83,8 +98,6 @@ SEQUENCE_RE = re.compile(r"[0-9]{2,4}")  # ASCII digits only (str.isdigit and \d
 
 def _number(flag: str, value, lo: float | None = None, hi: float | None = None) -> float:
     """A finite float within [lo, hi]; UserError naming the option otherwise (NaN, inf, a string...)."""
-    import math
-
     ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
     v = float(value) if ok else math.nan
     if not math.isfinite(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
@@ -146,11 +159,11 @@ def validate(o: RenderOptions) -> None:
     if o.traffic is not None:
         o.traffic = _percent("--traffic", o.traffic)
     o.road_roughness = _percent("--road-roughness", o.road_roughness)
+    if not isinstance(o.flow, (bool, np.bool_)):
+        raise UserError(f"flow must be true or false, got {o.flow!r}")
 
 
 def _percent(flag: str, value) -> float:
-    import math
-
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -188,9 +201,6 @@ def resolve_inputs(o: RenderOptions, check_gl: bool = True) -> dict:
     the options (validate), the preset, the simulation's parameters and step budget
     (generator.simulation.MAX_PHYSICS_STEPS) and the GL platform. Returns the resolved preset;
     raises UserError (one line) on bad input."""
-    from generator.simulation import check_step_budget, resolve_params
-    from scenes.presets import load_preset
-
     validate(o)
     preset = load_preset(o.preset)  # PresetError is a UserError
     try:
@@ -198,8 +208,6 @@ def resolve_inputs(o: RenderOptions, check_gl: bool = True) -> dict:
     except UserError as e:
         raise UserError(f"simulation: {e}") from None
     if check_gl:
-        from generator.render import configure_gl
-
         configure_gl(o.gl)  # fails early and clearly when the GL library is missing
     return preset
 
@@ -208,8 +216,8 @@ def render_sequence(o: RenderOptions, on_frame=None) -> Path:
     """Render one sequence; returns its folder. Raises UserError on bad input.
 
     `on_frame(k, total)`, when given, is called after frame k (0-based) of `total` has been handed to
-    the writer. The bar on stderr is drawn when o.progress is on (TQDM_DISABLE silences it), with or
-    without `on_frame`."""
+    the writer (with o.flow: rendered; the writer gets it once frame k+1 is rendered). The bar on stderr
+    is drawn when o.progress is on (TQDM_DISABLE silences it), with or without `on_frame`."""
     preset = resolve_inputs(o)  # before any folder is made: a refused run writes nothing
     made = [d for d in (Path(o.out_dir), Path(o.out_dir) / "sequences") if not d.exists()]
     root = prepare_output(o.out_dir, o.sequence, o.overwrite, o.inside_batch)
@@ -232,13 +240,9 @@ def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> P
     # the very numbers the direct render used.
     camera = kitti_round(resolve_camera(o))
 
-    from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
-    from generator.render import Renderer
-    from generator.simulation import SimulationInputError, simulate_ego
-    from generator.traffic import TrafficInputError
-    from generator.writer import SequenceWriter
+    # not at the top: scenes.build's layouts load scipy, which the option and plan checks
+    # (resolve_inputs, generator.batch.plan/validate, `vogen batch --dry-run`) never need
     from scenes.build import build_world
-    from vo.dataset import kitti
 
     times = o.stage_times
     t0 = time.perf_counter()
@@ -248,8 +252,6 @@ def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> P
 
     t0 = time.perf_counter()
     try:
-        from generator.traffic import TrafficScene, default_level, road_ground
-
         level = o.traffic if o.traffic is not None else default_level(preset)
         traffic = TrafficScene(world, level, o.seed, o.fps) if level > 0 else None
         traj = simulate_ego(world.route, o.frames, o.fps, seed=o.seed, params=preset.get("simulation"),
@@ -258,7 +260,7 @@ def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> P
         if traffic is not None:
             traffic.finalize()
             for note in traffic.run.sim.note:   # the graph could not hold the requested traffic
-                print(f"vogen: warning: traffic: {note}", file=sys.stderr)
+                get_logger("traffic").warning("traffic: %s", note)
     except SimulationInputError as e:
         raise UserError(f"simulation: {e}") from None
     except TrafficInputError as e:
@@ -272,9 +274,6 @@ def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> P
     spec = weather_spec(o)
     wx = None
     if spec.active:
-        from generator.weather.sequence import SequenceWeather, roundtrip_poses
-        from vo.dataset.encodings import decode_depth, encode_depth
-
         # exactly what `vogen weather` reads back: the written poses, the decoded depth PNGs
         wx = SequenceWeather(spec, camera, roundtrip_poses(poses), o.fps, world.params["sky_color"], up0,
                              o.stereo)
@@ -289,14 +288,14 @@ def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> P
         if o.mask_parked:
             renderer.mask_extra_ids = traffic.parked_ids()
     elif o.mask_parked:
-        from generator.traffic import parked_cars
-
         renderer.mask_extra_ids = {p[0] for p in parked_cars(world)}
     objects_txt = [_objects_header()]
     times["upload"] = time.perf_counter() - t0
 
     writer = SequenceWriter(root, o.sequence, stereo=o.stereo, overwrite=o.overwrite,
-                            clean_images=wx is not None)
+                            clean_images=wx is not None, flow=o.flow)
+    # flow needs frame t+1: FlowPasses holds frame t until then (one frame back)
+    flows = FlowPasses(renderer.camera.K, camera["baseline_m"], o.stereo) if o.flow else None
     preview_at = set(preview_indices(o.frames)) if o.preview else set()
     rows = []
     times["render"] = 0.0
@@ -307,26 +306,38 @@ def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> P
         for k in range(o.frames):
             t0 = time.perf_counter()
             right = T_world_cam[k] @ T_left_right if o.stereo else None
-            if traffic is not None:
-                for aid, T_actor in traffic.poses(k).items():
-                    renderer.set_actor_pose(aid, T_actor)
+            actors = traffic.poses(k) if traffic is not None else {}
+            for aid, T_actor in actors.items():
+                renderer.set_actor_pose(aid, T_actor)
             frame = renderer.render_frame(T_world_cam[k], right)
+            tf = time.perf_counter()
+            geometry = _flow_geometry(renderer, frame, T_world_cam[k], right, actors) if flows else None
+            t_geometry = time.perf_counter() - tf   # flow's time, not the render's
             objects_txt += _object_lines(k, traffic, world, T_world_cam[k], renderer.camera.K, frame["instance"])
             if wx is not None:
                 tw = time.perf_counter()
                 frame = wx.apply_frame(k, {**frame, "depth": decode_depth(encode_depth(frame["depth"]))})
                 times["weather"] = times.get("weather", 0.0) + time.perf_counter() - tw  # part of "render"
             t1 = time.perf_counter()
-            writer.write_frame(k, frame)
+            t_push = 0.0
+            if flows is not None:
+                ready = flows.push(k, frame, geometry)
+                t_push = time.perf_counter() - t1
+                times["flow"] = times.get("flow", 0.0) + t_geometry + t_push
+                times["flow_right_labels"] = times.get("flow_right_labels", 0.0) + t_geometry
+            for k_ready, frame_ready in (ready if flows is not None else [(k, frame)]):
+                writer.write_frame(k_ready, frame_ready)
             t2 = time.perf_counter()
-            times["render"] += t1 - t0
-            times["write_wait"] += t2 - t1
+            times["render"] += t1 - t0 - t_geometry
+            times["write_wait"] += t2 - t1 - t_push
             if k in preview_at:
                 rows.append(preview_row(frame))
             if bar is not None:
                 bar.update(1)
             if on_frame is not None:
                 on_frame(k, o.frames)
+        for k_ready, frame_ready in (flows.finish() if flows is not None else []):
+            writer.write_frame(k_ready, frame_ready)   # the last frame: its forward flow all invalid
         if bar is not None:
             bar.close()
         t0 = time.perf_counter()
@@ -358,6 +369,8 @@ def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> P
         times["finish"] = time.perf_counter() - t0
         times["passes"] = dict(renderer.timings)
         times["encode_threads"] = writer.encode_seconds
+        if flows is not None:
+            times["flow_shares"] = flows.stats.shares()
     except BaseException:
         writer.abort()
         raise
@@ -366,15 +379,21 @@ def _render_into(o: RenderOptions, preset: dict, root: Path, on_frame=None) -> P
     return out
 
 
-def _objects_header() -> str:
-    from generator.traffic import OBJECTS_HEADER
+def _flow_geometry(renderer, frame: dict, T_world_cam, T_world_right, actors: dict) -> FrameGeometry:
+    """A frame's geometry for generator.flow (the clean render's depth, before any weather), with the
+    right camera's depth and instance ids rendered for flow_3 when stereo."""
+    right = None
+    if T_world_right is not None:
+        labels = renderer.render_labels(T_world_right)
+        right = FrameGeometry(labels["depth"], labels["instance"], T_world_right, actors)
+    return FrameGeometry(frame["depth"], frame["instance"], T_world_cam, actors, right)
 
+
+def _objects_header() -> str:
     return OBJECTS_HEADER
 
 
 def _object_lines(k, traffic, world, T_world_cam, K, instance) -> list[str]:
-    from generator.traffic import object_lines, parked_objects
-
     objs = traffic.objects(k) if traffic is not None else parked_objects(world)
     return object_lines(k, objs, T_world_cam, K, instance)
 
@@ -388,9 +407,5 @@ def _traffic_meta(traffic, o) -> dict:
 
 
 def _progress(total: int, enabled: bool, desc: str):
-    from tqdm import tqdm
-
-    from vo.progress import bars_enabled
-
     return tqdm(total=total, desc=desc, unit="frame", disable=not bars_enabled(enabled), file=sys.stderr,
                 dynamic_ncols=True)

@@ -1,12 +1,21 @@
-"""`vogen preview OUT --sequence NN`: a mosaic PNG (and an MP4) of a sequence.
+"""`vogen preview OUT --sequence NN`: a mosaic PNG (and an MP4, H.264 where it can: generator/video.py)
+of a sequence.
 
 Each row is one frame: the colour camera (weathered when the sequence has weather), the clean colour
 next to it when image_2_clean exists, and the depth."""
 from __future__ import annotations
 
+import struct
+import zlib
 from pathlib import Path
 
+import cv2
+import numpy as np
+
 from generator.errors import UserError
+from generator.preview import colorize_depth, encode_png_rgb, preview_indices
+from generator.video import write_mp4
+from vo.dataset.encodings import decode_depth
 from vo.dataset.sequence import open_sequence
 
 # Every mosaic carries this PNG text chunk, so a later `vogen preview --out` recognises its own file
@@ -16,9 +25,6 @@ PREVIEW_TAG = (b"Software", b"vogen preview")
 
 def tag_png(png: bytes) -> bytes:
     """Insert PREVIEW_TAG as a tEXt chunk right after IHDR (PNG spec 1.2, section 11.3.4.3)."""
-    import struct
-    import zlib
-
     body = b"tEXt" + PREVIEW_TAG[0] + b"\0" + PREVIEW_TAG[1]
     chunk = struct.pack(">I", len(body) - 4) + body + struct.pack(">I", zlib.crc32(body) & 0xFFFFFFFF)
     end_ihdr = 8 + 4 + 4 + 13 + 4   # signature, IHDR length, type, data, CRC
@@ -36,12 +42,6 @@ def is_preview(path: Path) -> bool:
 
 def write_preview(root: str, sequence: str, count: int, out_path: str | None, video: bool) -> str:
     """Write the mosaic PNG (and the MP4 next to it); returns what was written, as one line."""
-    import cv2
-    import numpy as np
-
-    from generator.preview import colorize_depth, encode_png_rgb, preview_indices
-    from vo.dataset.encodings import decode_depth
-
     sq = open_sequence(root, sequence, require_meta=True)
     seq = sq.dir
     if count < 1:
@@ -79,15 +79,11 @@ def write_preview(root: str, sequence: str, count: int, out_path: str | None, vi
         raise UserError(f"cannot write {out}: {e.strerror or e}") from None
     msg = f"wrote {out}"
     if video:
-        first = tiles(names[0])
-        h, w = first.shape[:2]
+        h, w = tiles(names[0]).shape[:2]
         fps = float(sq.meta.get("fps", 10.0))
-        vw = cv2.VideoWriter(str(mp4), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w - w % 2, h - h % 2))
-        if vw.isOpened():
-            for name in names:
-                vw.write(np.ascontiguousarray(tiles(name)[: h - h % 2, : w - w % 2, ::-1]))
-            vw.release()
-            msg += f" and {mp4}"
-        else:
-            msg += " (no MP4: this OpenCV build has no mp4v encoder)"
+        try:
+            written, what = write_mp4(mp4, (tiles(name) for name in names), fps, (w, h))
+        except OSError as e:
+            raise UserError(f"cannot write {mp4}: {e.strerror or e}") from None
+        msg += f" and {mp4} ({what})" if written else f" ({what})"
     return msg

@@ -173,6 +173,8 @@ class Simulation:
     """A MuJoCo model with its agents, stepped in whole frames at a fixed physics timestep."""
 
     def __init__(self, xml: str, fps: float, timestep: float, control_every: int):
+        # not at the top: the parameter checks (resolve_params, check_step_budget: every render's and
+        # `vogen batch --dry-run`'s up-front validation) import this module and need no MuJoCo
         import mujoco
 
         self._mj = mujoco

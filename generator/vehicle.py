@@ -238,7 +238,7 @@ class VehicleHandle:
     """Indices of one car inside a compiled model, its state read-out and its command write-in."""
 
     def __init__(self, model, prefix: str, p: dict):
-        import mujoco
+        import mujoco  # not at the top: see generator.simulation.Simulation (validation needs no MuJoCo)
 
         self.prefix, self.p = prefix, p
         obj = mujoco.mjtObj

@@ -9,6 +9,8 @@ Layout (OUT is the dataset root):
     OUT/sequences/NN/mask_2/%06d.png       uint8, 255 = dynamic actor, 0 = static
     OUT/sequences/NN/background_2/%06d.png       static background colour (dynamic actors removed)
     OUT/sequences/NN/background_depth_2/%06d.png static background depth, as depth_2
+    OUT/sequences/NN/flow_2/, flow_2_back/, flow_3/  KITTI flow PNGs t->t+1, t->t-1, image_3 t->t+1
+    OUT/sequences/NN/disp_2/%06d.png       KITTI disparity PNG (stereo); flow, disparity: not with --no-flow
     OUT/sequences/NN/calib.txt, times.txt, preview.png, vogen.yaml
     OUT/poses/NN.txt
 
@@ -19,11 +21,11 @@ with rendering.
 """
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import re
 import shutil
-import sys
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
@@ -33,13 +35,14 @@ import numpy as np
 from vo.dataset import kitti
 from generator.errors import UserError
 from vo.dataset import meta as meta_io
-from vo.dataset.encodings import encode_depth
+from vo.dataset.encodings import encode_depth, encode_disparity, encode_flow
 from vo.dataset.layout import ENCODINGS, META_FILE
 from vo.dataset.meta import sha256_file
+from vo.log import get_logger
 
 PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 1]
 # Colour: a fixed Paeth filter instead of libpng's adaptive choice: about a third faster to encode at
-# 2% larger files (measured on 1241x376 town frames).
+# 2% larger files (measured on 1241x376 town frames). The same for flow: 35 % faster, as small.
 PNG_PARAMS_RGB = PNG_PARAMS + [cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_PAETH]
 
 # folder -> key in the renderer's frame dict (the encodings themselves: vo.dataset.layout.ENCODINGS)
@@ -52,11 +55,19 @@ FRAME_KEYS = {
     "mask_2": "mask",
     "background_2": "background_rgb",
     "background_depth_2": "background_depth",
+    # optical flow and disparity (RenderOptions.flow; SequenceWriter(flow=True)): generator/flow.py
+    "flow_2": "flow",
+    "flow_2_back": "flow_back",
+    "flow_3": "flow_right",
+    "disp_2": "disparity",
     # only in weathered sequences (SequenceWriter(clean_images=True)): the colour before the weather
     "image_2_clean": "rgb_clean",
     "image_3_clean": "rgb_right_clean",
 }
 _RGB_KEYS = ("rgb", "rgb_right", "background_rgb", "rgb_clean", "rgb_right_clean")
+_FLOW_KEYS = ("flow", "flow_back", "flow_right")   # (H, W, 3) float32: u, v, valid (generator.flow)
+FLOW_FOLDERS = ("flow_2", "flow_2_back", "flow_3", "disp_2")
+_STEREO_FOLDERS = ("image_3", "image_3_clean", "flow_3", "disp_2")
 
 
 def _to_png_array(key: str, value: np.ndarray) -> np.ndarray:
@@ -66,11 +77,15 @@ def _to_png_array(key: str, value: np.ndarray) -> np.ndarray:
         return encode_depth(value)
     if key == "mask":
         return value.astype(np.uint8) * 255
+    if key in _FLOW_KEYS:
+        return encode_flow(value[..., 0], value[..., 1], value[..., 2])
+    if key == "disparity":
+        return encode_disparity(value)
     return value
 
 
 def _encode(key: str, value: np.ndarray) -> bytes:
-    params = PNG_PARAMS_RGB if key in _RGB_KEYS else PNG_PARAMS
+    params = PNG_PARAMS_RGB if key in _RGB_KEYS or key in _FLOW_KEYS else PNG_PARAMS
     ok, buf = cv2.imencode(".png", _to_png_array(key, value), params)
     if not ok:
         raise RuntimeError(f"PNG encoding failed for {key}")
@@ -88,7 +103,7 @@ def prepare_output(out_dir, sequence: str, overwrite: bool, inside_batch: bool =
         raise UserError(f"a running vogen batch is writing to {root}; wait for it or choose another --out")
     try:
         for line in recover_interrupted(root, sequence):
-            print(f"vogen: note: {root}: {line}", file=sys.stderr)
+            get_logger("writer").info("%s: %s", root, line)
     except OSError as e:
         raise UserError(f"{root}: cannot repair an interrupted write of sequence {sequence}: "
                         f"{e.strerror or e}") from None
@@ -110,14 +125,14 @@ class SequenceWriter:
     """Streams frames of sequence `NN` into `root`; `finish()` makes it appear atomically."""
 
     def __init__(self, root: Path, sequence: str, stereo: bool, overwrite: bool = False,
-                 workers: int = 2, clean_images: bool = False):
+                 workers: int = 2, clean_images: bool = False, flow: bool = False):
         self.root = Path(root)
         self.sequence = sequence
         self.final_dir = self.root / "sequences" / sequence
         self.poses_path = self.root / "poses" / f"{sequence}.txt"
         self.stage = self.root / "sequences" / f".{sequence}.partial-{os.getpid()}"
-        self.folders = [f for f in FRAME_KEYS if (stereo or not f.startswith("image_3"))
-                        and (clean_images or not f.endswith("_clean"))]
+        self.folders = [f for f in FRAME_KEYS if (stereo or f not in _STEREO_FOLDERS)
+                        and (clean_images or not f.endswith("_clean")) and (flow or f not in FLOW_FOLDERS)]
         self.overwrite = overwrite
         self.hashes: dict[str, str] = {}
         self.frames = 0
@@ -244,8 +259,6 @@ BATCH_LOCK = ".vogen-batch.lock"   # held (flock) by a running `vogen batch` on 
 
 def batch_lock_held(root: Path) -> bool:
     """Whether a running `vogen batch` holds root's lock (another process's flock on BATCH_LOCK)."""
-    import fcntl
-
     path = Path(root) / BATCH_LOCK
     try:
         fd = os.open(path, os.O_RDONLY)

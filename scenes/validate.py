@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from scipy.spatial import cKDTree
 
 from scenes.world import CITYSCAPES_TRAIN_IDS as ID
 from scenes.world import World
@@ -48,8 +49,6 @@ def route_clearance(world: World, res_m: float = 0.25, margin_m: float = 25.0, m
     shape = tuple(np.ceil((hi - lo) / res_m).astype(int)[::-1] + 1)
     road = np.zeros(shape, np.uint8)
     obst = np.zeros(shape, np.uint8)
-    from scipy.spatial import cKDTree
-
     tree = cKDTree(pts[:: max(1, len(pts) // 4000)])
 
     def px(xy):
@@ -87,8 +86,6 @@ def route_clearance(world: World, res_m: float = 0.25, margin_m: float = 25.0, m
 
 def self_approach(points: np.ndarray, closed: bool, min_gap_m: float = 30.0) -> float:
     """Smallest distance between two route points more than `min_gap_m` apart along the route."""
-    from scipy.spatial import cKDTree
-
     step = np.median(np.linalg.norm(np.diff(points, axis=0), axis=1))
     p = points[:: max(1, int(1.0 / step))]
     n = len(p)

@@ -9,18 +9,19 @@ allowlisted with `torch.serialization.add_safe_globals`.
 """
 from __future__ import annotations
 
+import dataclasses
 import os
+import pickle
 import re
 from pathlib import Path
+
+import numpy as np
+import torch
 
 
 def plain(obj):
     """`obj` with numpy arrays/scalars, paths, sets and dataclasses turned into plain Python values
     (tensors are kept as they are).  Not for state dicts: pass those to torch.save as they are."""
-    import dataclasses
-
-    import numpy as np
-
     if isinstance(obj, np.generic):          # before float: np.float64 is a float subclass
         return obj.item()
     if obj is None or isinstance(obj, (bool, int, float, str, bytes)):
@@ -38,13 +39,8 @@ def plain(obj):
         return os.fspath(obj)
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         return plain(dataclasses.asdict(obj))
-    try:
-        import torch
-
-        if isinstance(obj, torch.Tensor):
-            return obj
-    except ImportError:  # pragma: no cover - torch is needed to save at all
-        pass
+    if isinstance(obj, torch.Tensor):
+        return obj
     raise TypeError(f"cannot store a {type(obj).__name__} in a checkpoint (plain values and tensors only)")
 
 
@@ -54,10 +50,6 @@ def load_plain(path, error: type[Exception], what: str = "checkpoint", map_locat
     A file that needs a Python object the weights-only unpickler does not allow (a class, a function
     such as os.system, a numpy scalar) is refused and nothing of it runs.  `mmap`: map the tensors
     instead of reading them (cheap when only the metadata is wanted)."""
-    import pickle
-
-    import torch
-
     try:
         return torch.load(path, map_location=map_location, weights_only=True, mmap=mmap)
     except pickle.UnpicklingError as e:
@@ -75,8 +67,6 @@ def save_atomic(obj, path, error: type[Exception]) -> None:
     """torch.save(obj) to a temporary file in path's folder, then os.replace: `path` is either its old
     content or the complete new one, never a torn file.  A failed write (disk full) removes the
     temporary file and raises `error` with one line."""
-    import torch
-
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:

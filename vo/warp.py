@@ -1,6 +1,7 @@
 """Depth-based view warping (pinhole, KITTI/OpenCV pixel convention: integer (u, v) = pixel centre)."""
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 
@@ -30,8 +31,6 @@ def inverse_warp(src: np.ndarray, src_depth: np.ndarray, dst_depth: np.ndarray, 
     Returns (warped, valid): valid where the dst pixel has depth, lands inside src, and src sees the
     same surface there (relative z-test with tolerance `depth_tol`, rejecting occlusions).
     """
-    import cv2
-
     pts = backproject(dst_depth, K)
     pts_src = pts @ T_src_dst[:3, :3].T + T_src_dst[:3, 3]
     u, v, z = project(pts_src, K)

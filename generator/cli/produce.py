@@ -72,6 +72,9 @@ def _weather_options(f):
 @click.option("--road-roughness", default="0", show_default=True,
               help="Road surface roughness 0..100 (bumps, potholes -> suspension vibration; 0 = smooth).")
 @click.option("--mask-parked", is_flag=True, help="Also put parked cars into mask_2 (they stay in background_2).")
+@click.option("--flow/--no-flow", default=True, show_default=True,
+              help="Write ground-truth optical flow (flow_2 t->t+1, flow_2_back t->t-1, flow_3 for image_3) "
+                   "and disparity (disp_2) as KITTI 2015 PNGs.")
 @click.option("--quiet", is_flag=True, help=QUIET_HELP)
 def render(**kwargs):
     """Render a KITTI odometry sequence of a procedural town."""

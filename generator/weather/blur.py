@@ -7,6 +7,7 @@ rotation only. Other cars' own motion is not blurred.
 """
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from vo.se3 import so3_exp_single
@@ -38,8 +39,6 @@ def _flow(depth, K, v, w, tau):
 def motion_blur(lin: np.ndarray, depth: np.ndarray, K: np.ndarray, v: np.ndarray, w: np.ndarray,
                 exposure_s: float, max_samples: int = 24) -> tuple[np.ndarray, float]:
     """Blurred float32 linear image and the largest blur length (px) over the frame."""
-    import cv2
-
     if exposure_s <= 0:
         return lin, 0.0
     fu1, fv1 = _flow(depth, K, v, w, exposure_s / 2)

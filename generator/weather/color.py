@@ -6,18 +6,22 @@ both agree with colour-science.
 """
 from __future__ import annotations
 
+import cv2
 import numpy as np
+
+from generator.weather.workspace import scratch
+
 
 def decode_reference(u8: np.ndarray) -> np.ndarray:
     """uint8 sRGB -> float64 linear, with colour-science (slow; the reference)."""
-    import colour
+    import colour  # not at the top: colour-science takes ~2 s to import and only the references use it
 
     return np.asarray(colour.cctf_decoding(np.asarray(u8, np.float64) / 255.0, function="sRGB"))
 
 
 def encode_reference(lin: np.ndarray) -> np.ndarray:
     """float linear -> uint8 sRGB (round to nearest), with colour-science (slow; the reference)."""
-    import colour
+    import colour  # not at the top: see decode_reference
 
     v = np.asarray(colour.cctf_encoding(np.clip(np.asarray(lin, np.float64), 0, 1), function="sRGB"))
     return np.rint(v * 255.0).astype(np.uint8)
@@ -78,10 +82,6 @@ ENC_BIT_TAB, ENC_BIT_THR, ENC_BIT_LO, ENC_BIT_N = _build_bit_tables()
 
 def decode(u8: np.ndarray, ws=None) -> np.ndarray:
     """uint8 sRGB (any shape) -> float32 linear [0, 1] through the 256-entry table."""
-    import cv2
-
-    from generator.weather.workspace import scratch
-
     u8 = np.ascontiguousarray(u8, dtype=np.uint8)
     if u8.ndim == 3 and u8.shape[2] in (1, 3, 4) and u8.shape[0] * u8.shape[1] > 0:
         return cv2.LUT(u8, DECODE_LUT, dst=scratch(ws, "decode", u8.shape))
@@ -92,10 +92,6 @@ def encode(lin: np.ndarray, ws=None) -> np.ndarray:
     """float linear -> uint8 sRGB, rounded to the nearest code exactly as `encode_reference`
     (clipped to [0, 1]; NaN -> 0), with OpenCV table lookups (no power function per pixel).
     The result is always a new array (`ws` only holds the intermediates)."""
-    import cv2
-
-    from generator.weather.workspace import scratch
-
     x = np.ascontiguousarray(lin, dtype=np.float32)
     shape = x.shape
     x = x.reshape(shape[0], -1) if x.ndim >= 2 else x.reshape(1, -1)

@@ -11,12 +11,19 @@ import math
 import sys
 from pathlib import Path
 
+import cv2
 import numpy as np
+from tqdm import tqdm
+from vo.dataset import kitti
+from vo.dataset.encodings import decode_depth
 from vo.dataset.layout import META_FILE
 from vo.dataset.meta import verify_hashes
 from vo.dataset.sequence import open_sequence
+from vo.progress import bars_enabled
 
 from generator.errors import UserError
+from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
+from generator.weather.sequence import SequenceWeather
 from generator.writer import SequenceWriter, prepare_output
 
 WRITER_KEYS = ("frames", "encodings", "poses_file", "sha256")  # added by SequenceWriter.finish
@@ -36,8 +43,6 @@ def copied_files(meta: dict) -> list[str]:
 
 
 def read_png(path: Path) -> np.ndarray:
-    import cv2
-
     img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if img is None:
         raise UserError(f"{path}: missing or not a readable PNG")
@@ -71,11 +76,6 @@ def load_source(src: str, sequence: str) -> dict:
 def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spec,
                      inside_batch: bool = False, progress: bool = False) -> Path:
     """`progress`: a bar on stderr (`vogen weather` without --quiet; TQDM_DISABLE silences it)."""
-    from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_row
-    from generator.weather.sequence import SequenceWeather
-    from vo.dataset.encodings import decode_depth
-    from vo.dataset import kitti
-
     s = load_source(src, sequence)
     if Path(out_dir).resolve() == s["root"].resolve():
         raise UserError("--out must differ from SRC (the source sequence is read while DST is written)")
@@ -99,7 +99,9 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
     sky = (meta_src.get("scene") or {}).get("sky_color", [168, 196, 226])
     wx = SequenceWeather(spec, s["camera"], poses, float(meta_src["fps"]), sky,
                          meta_src.get("up_in_pose_frame", [0.0, -1.0, 0.0]), s["stereo"])
-    writer = SequenceWriter(root, sequence, stereo=s["stereo"], overwrite=overwrite, clean_images=spec.active)
+    # flow and disparity are geometry: copied with the labels, listed as SRC lists them
+    writer = SequenceWriter(root, sequence, stereo=s["stereo"], overwrite=overwrite, clean_images=spec.active,
+                            flow="flow_2" in meta_src.get("encodings", {}))
     n = s["frames"]
     preview_at = set(preview_indices(n)) if s["preview"] else set()
     rows = []
@@ -113,10 +115,6 @@ def weather_sequence(src: str, sequence: str, out_dir: str, overwrite: bool, spe
             except OSError as e:
                 raise UserError(f"{seq / rel}: {e.strerror or e}") from None
             writer.write_file(rel, data)
-        from tqdm import tqdm
-
-        from vo.progress import bars_enabled
-
         bar = tqdm(total=n, desc=f"weather {spec.text}", unit="frame", disable=not bars_enabled(progress),
                    file=sys.stderr, dynamic_ncols=True)
         for k in range(n):

@@ -2,9 +2,11 @@
 the viewing ray (range r from z-depth and K, not z). Sky / no-depth pixels are infinitely far."""
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from generator.weather.geometry import range_m, ray_norm, unit_rays
+from generator.weather.workspace import scratch
 
 
 def optical_depth(depth: np.ndarray, K: np.ndarray, beta_per_m: float, height_falloff: float = 0.0,
@@ -35,10 +37,6 @@ def optical_depth(depth: np.ndarray, K: np.ndarray, beta_per_m: float, height_fa
 
 def transmittance_homogeneous(depth: np.ndarray, K: np.ndarray, beta_per_m: float, ws=None) -> np.ndarray:
     """exp(-beta r) per pixel, 0 where there is no depth (the fast path of optical_depth + transmittance)."""
-    import cv2
-
-    from generator.weather.workspace import scratch
-
     d = np.ascontiguousarray(depth, np.float32)
     t = scratch(ws, "t", d.shape)
     t = cv2.multiply(d, ray_norm(d.shape, K), dst=t, scale=-float(beta_per_m))
@@ -48,18 +46,12 @@ def transmittance_homogeneous(depth: np.ndarray, K: np.ndarray, beta_per_m: floa
 
 
 def transmittance(tau: np.ndarray) -> np.ndarray:
-    import cv2
-
     t = cv2.exp(-np.ascontiguousarray(tau, np.float32)) if np.isfinite(tau).all() else np.exp(-tau)
     return t.astype(np.float32, copy=False)
 
 
 def composite(lin: np.ndarray, t: np.ndarray, airlight, ws=None) -> np.ndarray:
     """J t + A (1 - t) = A + (J - A) t, per channel, float32."""
-    import cv2
-
-    from generator.weather.workspace import scratch
-
     A = tuple(float(a) for a in np.asarray(airlight, np.float64).reshape(3)) + (0.0,)
     lin = np.ascontiguousarray(lin, np.float32)
     t3 = cv2.merge([np.ascontiguousarray(t, np.float32)] * 3, dst=scratch(ws, "t3", lin.shape))

@@ -297,12 +297,12 @@ def splat_streaks(X, V, D, R, cam, vc, wc, fx, fy, cx, cy, exposure_s, coc_px_m,
 
 # -- the drop field ------------------------------------------------------------------------------
 
-_SALT = np.uint64(0x632BE59BD9B4E019)   # geometry.uniform01's salt multiplier
+_SALT = np.uint64(0x632BE59BD9B4E019)   # _u01: salt s XORs s * _SALT into the hash, one stream per s
 
 
 @njit(cache=True, nogil=True)
 def _mix64(x):
-    """geometry.mix64 for one value (splitmix64 finaliser)."""
+    """The splitmix64 finaliser of one uint64 (xor-shift 30, x _M1, xor-shift 27, x _M2, xor-shift 31)."""
     x ^= x >> np.uint64(30)
     x *= _M1
     x ^= x >> np.uint64(27)
@@ -313,6 +313,8 @@ def _mix64(x):
 
 @njit(cache=True, nogil=True)
 def _u01(h, salt):
+    """A uniform float64 in [0, 1) from hash h: the top 53 bits of _mix64(h ^ salt * _SALT); each salt
+    (1 the drop count, 2-4 the position, 5 the diameter) gives an independent draw from one hash."""
     x = _mix64(h ^ (np.uint64(salt) * _SALT))
     return np.float64(x >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
@@ -320,7 +322,8 @@ def _u01(h, salt):
 @njit(cache=True, nogil=True)
 def _cell_hash(k, g0, g1, g2, hk, ci, cell, V, t, planes_N, planes_d, cull):
     """(inside, hash) of class k's cell (g0, g1, g2): inside when its centre lies within cull[k] of
-    any camera's frustum; the hash is geometry.hash_keys(key, class, g0, g1, g2)."""
+    any camera's frustum; the hash folds the class index and g0, g1, g2 into hk = _mix64(key), one at a
+    time: h = _mix64(h ^ (value + _GOLD)), so it depends on (key, class, cell) alone."""
     c0 = (g0 + 0.5) * cell[k] + V[k, 0] * t
     c1 = (g1 + 0.5) * cell[k] + V[k, 1] * t
     c2 = (g2 + 0.5) * cell[k] + V[k, 2] * t
@@ -346,8 +349,10 @@ def _cell_hash(k, g0, g1, g2, hk, ci, cell, V, t, planes_N, planes_d, cull):
 
 @njit(cache=True, nogil=True)
 def field_drops(key, ci, a, b, lam, cell, V, t, i0, cnt, planes_N, planes_d, cull, poisson_cdf):
-    """The drops of every class's cells whose centre lies within `cull` of a camera's frustum
-    (the same hashing as geometry.hash_keys / uniform01: cells ordered by class, then x, y, z).
+    """The drops of every class's cells whose centre lies within `cull` of a camera's frustum, in the
+    order class, then x, y, z. A cell's drop count is the Poisson draw u = _u01(h, 1) of its hash h
+    (_cell_hash); drop j's position and diameter are _u01(hj, 2..5) with hc = _mix64(_mix64(0) ^ (h + _GOLD))
+    and hj = _mix64(hc ^ (j + _GOLD)), so a cell holds the same drops whichever frame or camera asks.
     Returns world positions at t (N, 3), diameters (mm), class index per drop. Two passes over the
     cells (count, then fill) so the output is allocated once."""
     hk = _mix64(key)

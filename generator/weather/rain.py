@@ -30,9 +30,13 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
+import cv2
 import numpy as np
 
+from generator.errors import UserError
+from generator.weather import color
 from generator.weather.geometry import ray_norm
+from generator.weather.workspace import scratch
 
 N0 = 8000.0
 D_MIN_MM, D_MAX_MM, D_STEP_MM = 0.5, 6.0, 0.5
@@ -41,6 +45,15 @@ Z_MIN_M, Z_MAX_M = 0.25, 30.0
 CELL_MEAN = 8.0
 CELL_CAP = 24
 WATER_N = 1.333
+
+
+def _kernels():
+    """generator.weather.kernels, the compiled rain kernels, loaded on first use."""
+    # not at the top: numba's import (~0.4 s) and compilation are for rain only; every render imports
+    # this module (pipeline -> weather.sequence), fog, night and clear ones included
+    from generator.weather import kernels
+
+    return kernels
 
 
 def mp_lambda(rate_mm_h: float) -> float:
@@ -119,17 +132,13 @@ class DropField:
         cnt = i1 - i0 + 1
         per = cnt.prod(1)
         if per.sum() > 8_000_000:
-            from generator.errors import UserError
-
             raise UserError("rain: the drop field is too large for this camera (lower the resolution or "
                             "the focal length)")
-        from generator.weather.kernels import field_drops
-
         Ns = np.ascontiguousarray(np.stack([N for N, _ in planes]), np.float64)     # (P, C, 6, 3)
         ds = np.ascontiguousarray(np.stack([d for _, d in planes]), np.float64)     # (P, C, 6)
         cull = cell * 0.87 + margin
-        Xw, D, kd = field_drops(np.uint64(self.key), ci.astype(np.int64), a, b, float(self.lam), cell, V, float(t),
-                                i0, cnt, Ns, ds, cull, _POISSON_CDF)
+        Xw, D, kd = _kernels().field_drops(np.uint64(self.key), ci.astype(np.int64), a, b, float(self.lam), cell, V,
+                                           float(t), i0, cnt, Ns, ds, cull, _POISSON_CDF)
         return Xw, D, V[kd]
 
 
@@ -193,8 +202,6 @@ def streak_layers(field: DropField, t: float, exposure_s: float, cams: list, K: 
 def streak_coverage(field: DropField, t: float, exposure_s: float, cams: list, K: np.ndarray, shape,
                     depths: list, ws=None) -> list[np.ndarray]:
     """Time-integrated drop coverage C (float32 HxW, at most 1) for each camera (see streak_layers)."""
-    from generator.weather.workspace import scratch
-
     h, w = shape[:2]
     out = []
     for layers in streak_layers(field, t, exposure_s, cams, K, shape, depths):
@@ -217,10 +224,8 @@ SPLAT_PAD = TAP_RADIUS + 2
 
 @lru_cache(maxsize=1)
 def _taps():
-    from generator.weather.kernels import gaussian_taps
-
     s = [x if i < N_FULL_RES else x / 2 for i, x in enumerate(WIDTH_SIGMA_PX)]
-    t = gaussian_taps(s, TAP_RADIUS)
+    t = _kernels().gaussian_taps(s, TAP_RADIUS)
     t.setflags(write=False)
     nz = t != 0
     radii = np.array([int(np.max(np.abs(np.nonzero(row)[0] - TAP_RADIUS))) for row in nz], np.int64)
@@ -231,13 +236,11 @@ def _taps():
 def _splat_streaks(X, V, D, T, vc, wc, K, exposure_s, coc_px_m, depth, h, w):
     """The drops' paths splatted and blurred per width class (kernels.splat_streaks): a full-resolution
     layer (the narrow classes) and a half-resolution one (the wide, blurred classes), both padded."""
-    from generator.weather import kernels
-
     p = SPLAT_PAD
     hh, wh = (h + 1) // 2, (w + 1) // 2
     full = np.zeros((h + 2 * p, w + 2 * p), np.float32)
     half = np.zeros((hh + 2 * p, wh + 2 * p), np.float32)
-    kernels.splat_streaks(np.ascontiguousarray(X, np.float64), np.ascontiguousarray(V, np.float64),
+    _kernels().splat_streaks(np.ascontiguousarray(X, np.float64), np.ascontiguousarray(V, np.float64),
                           np.ascontiguousarray(D, np.float64), np.ascontiguousarray(T[:3, :3], np.float64),
                           np.ascontiguousarray(T[:3, 3], np.float64), np.asarray(vc, np.float64),
                           np.asarray(wc, np.float64), float(K[0, 0]), float(K[1, 1]), float(K[0, 2]),
@@ -249,8 +252,6 @@ def _splat_streaks(X, V, D, T, vc, wc, K, exposure_s, coc_px_m, depth, h, w):
 
 def _add_layers(cov, full, half):
     """cov += the full-resolution layer + the half-resolution one upsampled (each half pixel covers 4: x 0.25)."""
-    import cv2
-
     h, w = cov.shape
     p = SPLAT_PAD
     hh, wh = (h + 1) // 2, (w + 1) // 2
@@ -260,8 +261,6 @@ def _add_layers(cov, full, half):
 
 
 def drop_radiance(lin: np.ndarray, airlight) -> np.ndarray:
-    import cv2
-
     mean = np.asarray(cv2.mean(lin[::4, ::4])[:3], np.float64)  # every 16th pixel is plenty
     return drop_radiance_from_mean(mean, airlight)
 
@@ -276,10 +275,6 @@ def drop_radiance_from_mean(mean, airlight) -> np.ndarray:
 def extinction_and_streaks(lin: np.ndarray, t, airlight, coverage: np.ndarray, ws=None) -> np.ndarray:
     """(J t + A (1 - t)) (1 - C) + E C = J a + A (1 - C - a) + E C with a = t (1 - C), in one pass; E from
     the extinguished frame (drop_radiance)."""
-    import cv2
-
-    from generator.weather.workspace import scratch
-
     A = np.asarray(airlight, np.float64).reshape(3)
     C = np.ascontiguousarray(coverage, np.float32)
     if t is None:
@@ -298,8 +293,6 @@ def extinction_and_streaks(lin: np.ndarray, t, airlight, coverage: np.ndarray, w
 
 def apply_streaks(lin: np.ndarray, coverage: np.ndarray, E) -> np.ndarray:
     """(1 - C) I + C E per pixel and channel."""
-    import cv2
-
     E4 = tuple(float(e) for e in np.asarray(E, np.float64).reshape(3)) + (0.0,)
     c3 = cv2.merge([np.ascontiguousarray(coverage, np.float32)] * 3)
     return cv2.add(lin, cv2.multiply(cv2.subtract(E4, lin), c3))
@@ -318,8 +311,6 @@ def fresnel_unpolarised(cos_i: np.ndarray, n: float = WATER_N) -> np.ndarray:
 
 def wet_road(lin: np.ndarray, semantic: np.ndarray, K: np.ndarray, wet: float, airlight,
              sky_label: int = 10, inplace: bool = False, ws=None) -> np.ndarray:
-    import cv2
-
     if wet <= 0 or semantic is None:
         return lin
     h, w = semantic.shape
@@ -333,8 +324,6 @@ def wet_road(lin: np.ndarray, semantic: np.ndarray, K: np.ndarray, wet: float, a
     inside = (mirror_rows >= 0) & (mirror_rows < h)
     src = np.clip(mirror_rows, 0, h - 1)
     A = np.asarray(airlight, np.float32).reshape(1, 1, 3)
-    from generator.weather.workspace import scratch
-
     sh = (r1 - r0, w, 3)
     refl = np.take(lin, src, axis=0, out=scratch(ws, "refl", sh))
     env = (np.take(semantic, src, axis=0) == sky_label)
@@ -386,10 +375,7 @@ def composite_fused(rgb: np.ndarray, depth: np.ndarray, semantic, K: np.ndarray,
 def fused_prepare(rgb, depth, semantic, K, airlight, beta_per_m, t_map=None, wet=0.0, sky_label=10) -> dict:
     """Everything composite_fused needs but the streaks: the drops' radiance, the wet road's mirrored
     scene. Independent of the drops, so it can run while they are splatted (no parallel kernels)."""
-    import cv2
-
-    from generator.weather import color, kernels
-
+    kernels = _kernels()
     h, w = depth.shape
     A = np.asarray(airlight, np.float32).reshape(3)
     depth = np.ascontiguousarray(depth, np.float32)
@@ -422,18 +408,14 @@ def fused_prepare(rgb, depth, semantic, K, airlight, beta_per_m, t_map=None, wet
 
 
 def fused_finish(prep: dict, layers) -> np.ndarray:
-    from generator.weather import color, kernels
-
     full, half = layers if layers is not None else (_DUMMY2, _DUMMY2)
-    return kernels.rain_composite(*prep["args_a"], full, half, SPLAT_PAD, layers is not None, *prep["args_b"],
+    return _kernels().rain_composite(*prep["args_a"], full, half, SPLAT_PAD, layers is not None, *prep["args_b"],
                                   color.DECODE_LUT, color.ENC_BIT_TAB, color.ENC_BIT_THR, color.ENC_BIT_LO,
                                   color.ENC_BIT_N)
 
 
 @lru_cache(maxsize=8)
 def _transmittance_table(beta_per_m: float, kfac_max: float) -> np.ndarray:
-    from generator.weather.kernels import transmittance_table
-
-    t = transmittance_table(beta_per_m, 257.0 * kfac_max)   # depth_2 holds at most 256 m
+    t = _kernels().transmittance_table(beta_per_m, 257.0 * kfac_max)   # depth_2 holds at most 256 m
     t.setflags(write=False)
     return t

@@ -2,20 +2,22 @@
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+from vo.dataset import kitti
 
+from generator.errors import UserError
 from generator.weather import blur, color, fog, night, rain
 from generator.weather import spec as S
 from generator.weather.geometry import K_matrix, effect_key, effect_rng, ego_velocity, right_view
+from generator.weather.workspace import Workspace
 
 SKY_LABEL = 10
 
 
 def roundtrip_poses(poses: np.ndarray) -> np.ndarray:
     """The poses exactly as `vo.dataset.kitti.read_poses` reads them back from the written pose file."""
-    from vo.dataset import kitti
-
     text = " ".join(kitti.format_row(p[:3, :4].reshape(-1)) for p in np.asarray(poses, np.float64))
     m = np.array(text.split(), dtype=np.float64).reshape(-1, 3, 4)
     out = np.tile(np.eye(4), (len(m), 1, 1))
@@ -30,8 +32,6 @@ def _worker():
     """One background thread for the drops (compiled code that releases the GIL)."""
     global _WORKER
     if _WORKER is None:
-        from concurrent.futures import ThreadPoolExecutor
-
         _WORKER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="vogen-rain")
     return _WORKER
 
@@ -67,8 +67,6 @@ class SequenceWeather:
             self.exposure_s = S.DEFAULT_EXPOSURE_S
         if self.exposure_s > 1.0 / self.fps + 1e-12:
             if spec.exposure_s is not None:
-                from generator.errors import UserError
-
                 raise UserError(f"--exposure-ms {spec.exposure_s * 1e3:g} is longer than the frame interval "
                                 f"({1e3 / self.fps:g} ms at {self.fps:g} fps)")
             self.exposure_s = 1.0 / self.fps   # a camera cannot expose longer than a frame
@@ -87,8 +85,6 @@ class SequenceWeather:
         # night
         self.night_k = S.night_factor(e["night"]) if e.get("night", 0) > 0 else 1.0
         self.gain = night.gain_for(self.night_k, spec.gain_max) if self.night_k < 1 else 1.0
-        from generator.weather.workspace import Workspace
-
         self._ws = Workspace()  # scratch buffers reused from frame to frame (never part of a result)
 
     # -- metadata ----------------------------------------------------------------------------------

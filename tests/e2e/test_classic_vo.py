@@ -8,7 +8,7 @@ import pytest
 from vo.baselines import constant_motion, mean_relative_motion, zero_motion
 from vo.classic import ClassicOptions, run_classic_vo
 from vo.deepvo.errors import VOError
-from vo.deepvo.geometry import relative_poses, so3_exp, so3_log
+from vo.se3 import relative_poses, so3_exp, so3_log
 
 W, H = 416, 128
 K = np.array([[240.97, 0, 203.54], [0, 244.72, 63.05], [0, 0, 1.0]])

@@ -134,3 +134,18 @@ def test_exact_counts_a_within_tolerance_file_as_a_change(tmp_path):
     lines.clear()
     assert run_regress(cases, echo=lines.append, exact=True) == 1
     assert "identical bytes demanded" in lines[0]
+
+
+def test_tolerance_class_of_flow(tmp_path):
+    rng = np.random.default_rng(1)
+    flow = rng.integers(0, 65535, (20, 30, 3), dtype=np.uint16)
+    flow[..., 0] = rng.integers(0, 2, (20, 30))                      # OpenCV order: valid, v, u
+    ref = _png(tmp_path / "a" / "flow_2" / "000000.png", flow)
+    near = flow.copy()
+    near[..., 2] = np.clip(near[..., 2].astype(int) + 1, 0, 65535)   # every u by 1/64 px
+    assert classify("flow_2/000000.png", ref, _png(tmp_path / "b" / "flow_2" / "000000.png", near)).status \
+        == "within-tolerance"
+    flip = flow.copy()
+    flip[0, 0, 0] ^= 1                                               # one valid flag
+    assert classify("flow_2/000000.png", ref, _png(tmp_path / "c" / "flow_2" / "000000.png", flip)).status \
+        == "changed"

@@ -7,8 +7,8 @@ import pytest
 from vo.deepvo.data import (WindowDataset, index_batches, load_sequence, make_windows, parse_img_size,
                             parse_sequences)
 from vo.deepvo.errors import VOError
-from vo.deepvo.geometry import (hflip_targets, integrate, pose_targets, relative_poses, so3_exp, so3_log,
-                                target_to_matrix)
+from vo.deepvo.geometry import hflip_targets, integrate, pose_targets, target_to_matrix
+from vo.se3 import relative_poses, so3_exp, so3_log
 
 
 def random_poses(n=60, seed=0, big=False):

@@ -25,10 +25,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
+from tqdm import tqdm
 
 from vo.deepvo.errors import VOError
 from vo.progress import bars_enabled
+from vo.se3 import relative_poses
 
 
 @dataclass
@@ -51,8 +54,6 @@ class ClassicOptions:
 
 
 def _klt(prev, cur, max_corners):
-    import cv2
-
     p0 = cv2.goodFeaturesToTrack(prev, maxCorners=max_corners, qualityLevel=0.005, minDistance=5, blockSize=5)
     if p0 is None or len(p0) < 8:
         return np.zeros((0, 2)), np.zeros((0, 2))
@@ -64,8 +65,6 @@ def _klt(prev, cur, max_corners):
 
 
 def _orb(prev, cur, max_corners):
-    import cv2
-
     orb = cv2.ORB_create(nfeatures=max_corners, fastThreshold=7, edgeThreshold=15, patchSize=15)
     k0, d0 = orb.detectAndCompute(prev, None)
     k1, d1 = orb.detectAndCompute(cur, None)
@@ -78,17 +77,12 @@ def _orb(prev, cur, max_corners):
 
 
 def _gray(img):
-    import cv2
-
     return img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
 
 
 def run_classic_vo(frames, K: np.ndarray, opts: ClassicOptions | None = None,
                    gt_poses: np.ndarray | None = None, progress: bool = False) -> np.ndarray:
     """frames: a sequence of BGR or grey uint8 images (or file paths). Returns (N, 4, 4) poses."""
-    import cv2
-    from tqdm import tqdm
-
     opts = opts or ClassicOptions()
     if opts.features not in ("klt", "orb"):
         raise VOError(f"--features {opts.features!r}: expected klt or orb")
@@ -113,8 +107,6 @@ def run_classic_vo(frames, K: np.ndarray, opts: ClassicOptions | None = None,
     poses = np.tile(np.eye(4), (n, 1, 1))
     gt_rel = None
     if gt_poses is not None and opts.scale == "gt":
-        from vo.deepvo.geometry import relative_poses
-
         gt_rel = relative_poses(gt_poses)
     match = _klt if opts.features == "klt" else _orb
     scales: list[float] = []
@@ -159,8 +151,6 @@ def run_classic_vo(frames, K: np.ndarray, opts: ClassicOptions | None = None,
 
 
 def _scale(opts, R, t, p0, p1, K, h_img, gt_rel, k, scales, st) -> float:
-    import cv2
-
     if opts.scale == "gt":
         return float(np.linalg.norm(gt_rel[k - 1][:3, 3]))
     s = None

@@ -52,7 +52,7 @@ def write_poses_atomic(out: str | Path, poses: np.ndarray) -> None:
 
 def parse_finite(path, lineno: int, tokens: list[str], error: type[Exception]) -> list[float]:
     """Tokens of one line as finite floats; `error` names the file and line of the first bad token.
-    Shared by every pose-file reader in vo/ (KITTI here, TUM and EuRoC in vo/tools/readers.py)."""
+    Shared by every pose-file reader in vo/ (KITTI here, TUM and EuRoC in vo/eval/readers.py)."""
     out = []
     for tok in tokens:
         try:

@@ -33,6 +33,17 @@ ENCODINGS = {
     "mask_2": "png uint8 255 = dynamic actor, 0 = static",
     "background_2": "png rgb8 sRGB, dynamic actors removed",
     "background_depth_2": "png uint16 z-depth metres*256, dynamic actors removed",
+    # ground truth from depth, poses and the actors' poses (generator/flow.py); not with --no-flow
+    "flow_2": "png uint16x3 KITTI flow, frame t -> t+1 at the pixels of frame t: R = u*64 + 2^15, "
+              "G = v*64 + 2^15 (px), B = valid 1/0 (OpenCV order B,G,R); u, v wherever depth_2 > 0 (KITTI "
+              "occ), valid = 1 where the point is seen at t+1 (KITTI noc): 0 where depth_2 = 0, outside "
+              "frame t+1, occluded (depth at t+1 off by > max(0.05 m, 1 %)), u or v outside -512..511.98 px, "
+              "and the whole last frame",
+    "flow_2_back": "png uint16x3 KITTI flow, frame t -> t-1 at the pixels of frame t, as flow_2; the whole "
+                   "first frame invalid",
+    "flow_3": "png uint16x3 KITTI flow of image_3, frame t -> t+1, as flow_2 (from image_3's own depth)",
+    "disp_2": "png uint16 KITTI disparity d*256, image_2 -> image_3: d = fx * baseline_m / depth px, "
+              "u_right = u - d, wherever depth_2 > 0; 0 = no depth or d > 255.99 px",
     # only in weathered sequences: the colour before the weather
     "image_2_clean": "png rgb8 sRGB, clean render (before weather)",
     "image_3_clean": "png rgb8 sRGB, clean render (before weather)",

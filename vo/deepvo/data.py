@@ -1,5 +1,9 @@
 """KITTI-layout sequences as PyTorch data: images in memory, windows of T frames, SE(3) targets.
 
+The frames are read through vo.data.KittiSequence (the torch Dataset of every KITTI-layout sequence),
+resized on load into its in-memory uint8 cache; WindowDataset serves DeepVO's variable-length windows
+from it (KittiSequence.get_window) to a torch DataLoader.
+
 Layout (ours from `vogen render`, or real KITTI odometry):
     DATA/sequences/NN/<images>/000000.png ...   (<images> = image_2, inpainted_2, a weather variant ...)
     DATA/poses/NN.txt                           (KITTI 3x4 rows; needed for training, not for prediction)
@@ -14,9 +18,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 
-from vo.dataset.sequence import Sequence, open_sequence
+from vo.dataset.sequence import Sequence as DatasetSequence, open_sequence
 from vo.deepvo.errors import VOError
 from vo.deepvo.geometry import hflip_targets, pose_targets
 
@@ -46,7 +51,7 @@ def _image_files(folder: Path) -> list[Path]:
     return sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_EXTS)
 
 
-def sequence_paths(data: str | Path, seq: str, images: str = "image_2") -> tuple[Sequence, list[Path]]:
+def sequence_paths(data: str | Path, seq: str, images: str = "image_2") -> tuple[DatasetSequence, list[Path]]:
     """(the sequence, its sorted image files in `images`), or a one-line error naming what is missing."""
     data = Path(data)
     if not data.is_dir():
@@ -70,8 +75,6 @@ def read_sequence_poses(data: str | Path, seq: str, n_frames: int | None = None)
 
 def load_images(files: list[Path], size: tuple[int, int]) -> np.ndarray:
     """(N, 3, H, W) uint8 RGB, resized with INTER_AREA."""
-    import cv2
-
     h, w = size
     out = np.empty((len(files), 3, h, w), dtype=np.uint8)
     for i, f in enumerate(files):
@@ -89,6 +92,7 @@ class Sequence:
     images: np.ndarray            # (N, 3, H, W) uint8
     poses: np.ndarray | None      # (N, 4, 4) or None
     targets: np.ndarray | None    # (N-1, 6) float64 or None
+    source: object = None         # the vo.data.KittiSequence the images come from (its memory cache)
 
     def __len__(self) -> int:
         return len(self.images)
@@ -96,12 +100,17 @@ class Sequence:
 
 def load_sequence(data, seq: str, size: tuple[int, int], images: str = "image_2",
                   need_poses: bool = True) -> Sequence:
+    """The images resized to `size` (INTER_AREA, uint8), read through vo.data.KittiSequence into its
+    in-memory cache (the same pixels load_images gives), and the poses' targets."""
+    from vo.data import KittiSequence  # torch: not at the top, see normalise
+
     _, files = sequence_paths(data, seq, images)
     poses = targets = None
     if need_poses:
         poses = read_sequence_poses(data, seq, len(files))
         targets = pose_targets(poses)
-    return Sequence(seq, load_images(files, size), poses, targets)
+    src = KittiSequence(data, seq, modalities=(images,), size=size, cache="memory")
+    return Sequence(seq, src.array(images), poses, targets, src)
 
 
 def image_stats(seqs: list[Sequence]) -> tuple[list[float], list[float]]:
@@ -121,6 +130,8 @@ def image_stats(seqs: list[Sequence]) -> tuple[list[float], list[float]]:
 
 def normalise(images_u8, mean, std):
     """uint8 tensor (..., 3, H, W) -> float32 normalised tensor."""
+    # torch (the optional `vo` extra) is imported where tensors are made, not at the top: `vogen
+    # vo-classic` reads its sequences through this module (sequence_paths, read_sequence_poses) without it
     import torch
 
     m = torch.tensor(mean, dtype=torch.float32).view(3, 1, 1)
@@ -162,7 +173,9 @@ def index_batches(windows, batch_size: int, rng: np.random.Generator | None = No
 
 
 class WindowDataset:
-    """torch-style Dataset over fixed windows: item = (images uint8 (T,3,H,W), targets float32 (T-1,6)).
+    """torch-style Dataset over fixed windows: item = (images uint8 (T,3,H,W), targets float32 (T-1,6)),
+    the images from each sequence's vo.data.KittiSequence (get_window). Training feeds it to a
+    torch DataLoader with batch_sampler = index_batches(...) and collate_fn = stack_items.
 
     `windows` are (seq_index, start, T) triples (make_windows); `flip` is a per-item bool list
     (horizontal mirror, with hflip_targets) or None.
@@ -177,11 +190,14 @@ class WindowDataset:
         return len(self.windows)
 
     def __getitem__(self, i):
-        import torch
+        import torch  # not at the top: see normalise
 
         si, s, T = self.windows[i]
         q = self.seqs[si]
-        imgs = q.images[s:s + T]
+        if q.source is not None:        # through the torch Dataset (vo.data.KittiSequence)
+            imgs = q.source.get_window(s, T)[q.source.modalities[0]].numpy()
+        else:
+            imgs = q.images[s:s + T]
         tg = q.targets[s:s + T - 1] if q.targets is not None else np.zeros((T - 1, 6))
         if self.flip is not None and self.flip[i]:
             imgs = imgs[..., ::-1]
@@ -190,7 +206,11 @@ class WindowDataset:
                 torch.from_numpy(np.asarray(tg, dtype=np.float32)))
 
     def collate(self, idx):
-        import torch
+        return stack_items([self[i] for i in idx])
 
-        items = [self[i] for i in idx]
-        return torch.stack([a for a, _ in items]), torch.stack([b for _, b in items])
+
+def stack_items(items):
+    """DataLoader collate_fn of WindowDataset items: (images (B, T, 3, H, W), targets (B, T-1, 6))."""
+    import torch  # not at the top: see normalise
+
+    return torch.stack([a for a, _ in items]), torch.stack([b for _, b in items])

@@ -14,12 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-# relative_poses, so3_exp and so3_log are also imported from here by older callers (vo/classic/mono.py,
-# tests): new code imports them from vo.se3.
-from vo.se3 import chain, from_rotvec_t, relative_poses, so3_exp, so3_log, to_rotvec_t
+from vo.se3 import chain, from_rotvec_t, relative_poses, to_rotvec_t
 
-__all__ = ["pose_targets", "target_to_matrix", "integrate", "hflip_targets",
-           "relative_poses", "so3_exp", "so3_log"]
+__all__ = ["pose_targets", "target_to_matrix", "integrate", "hflip_targets"]
 
 
 def pose_targets(poses: np.ndarray) -> np.ndarray:

@@ -13,6 +13,9 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import nn
 
+from vo.checkpoint_io import load_plain
+from vo.deepvo.errors import VOError
+
 # name, out channels, kernel, stride
 CONVS = [("conv1", 64, 7, 2), ("conv2", 128, 5, 2), ("conv3", 256, 5, 2), ("conv3_1", 256, 3, 1),
          ("conv4", 512, 3, 2), ("conv4_1", 512, 3, 1), ("conv5", 512, 3, 2), ("conv5_1", 512, 3, 1),
@@ -126,9 +129,6 @@ def load_flownet(model: DeepVO, path: str) -> int:
     """Copy conv weights from a local FlowNetS checkpoint (ClementPinard layout: conv1.0.weight,
     conv1.1.* for BN ...). Every DeepVO conv key must be present with the same shape; returns the
     number of tensors copied. Nothing is downloaded."""
-    from vo.checkpoint_io import load_plain
-    from vo.deepvo.errors import VOError
-
     ck = load_plain(path, VOError, "--flownet")     # weights only: a file that would run code is refused
     sd = ck.get("state_dict", ck) if isinstance(ck, dict) else None
     if not isinstance(sd, dict):

@@ -10,17 +10,18 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import torch
 
+from vo.dataset.kitti import write_poses_atomic
+from vo.deepvo.data import load_sequence, normalise
 from vo.deepvo.errors import VOError
+from vo.deepvo.geometry import integrate
+from vo.deepvo.train import build_model_from_checkpoint, load_checkpoint, resolve_device
 
 
 def predict_relative(model, images_u8: np.ndarray, mean, std, window: int, device, carry_state=False,
                      batch_windows: int = 8) -> np.ndarray:
     """(N, 3, H, W) uint8 -> (N-1, 6) float64 predictions."""
-    import torch
-
-    from vo.deepvo.data import normalise
-
     if window < 2:
         raise VOError(f"--window {window}: must be >= 2")
     n = len(images_u8)
@@ -53,13 +54,6 @@ def predict_relative(model, images_u8: np.ndarray, mean, std, window: int, devic
 def predict_sequence(ckpt_path, data, sequence: str, out: str | None, images: str | None = None,
                      window: int | None = None, device: str = "auto", carry_state: bool = False,
                      threads: int = 2) -> dict:
-    import torch
-
-    from vo.deepvo.data import load_sequence
-    from vo.deepvo.geometry import integrate
-    from vo.deepvo.train import build_model_from_checkpoint, load_checkpoint, resolve_device
-    from vo.dataset.kitti import write_poses_atomic
-
     if threads < 1:
         raise VOError(f"--threads {threads}: must be >= 1")
     if window is not None and window < 2:

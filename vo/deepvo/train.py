@@ -20,14 +20,22 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+import torch
+import torch.nn.functional as F
+from torch.utils.data import DataLoader
+from tqdm import tqdm
 
-from vo.checkpoint_io import plain, save_atomic
+from vo.checkpoint_io import load_plain, plain, save_atomic
+from vo.deepvo.data import (WindowDataset, image_stats, index_batches, load_sequence, make_windows, normalise,
+                            stack_items)
 from vo.deepvo.errors import VOError
+from vo.deepvo.model import DeepVO, ModelConfig, count_parameters, load_flownet
 from vo.progress import bars_enabled
 
 CKPT_VERSION = 1
@@ -116,8 +124,6 @@ class TrainOptions:
 
 
 def resolve_device(name: str):
-    import torch
-
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
     if name == "cpu":
@@ -130,24 +136,18 @@ def resolve_device(name: str):
 
 
 def model_config(o: TrainOptions):
-    from vo.deepvo.model import ModelConfig
-
     return ModelConfig(img_h=o.img_size[0], img_w=o.img_size[1], hidden=o.hidden, bidirectional=o.bidirectional,
                        channels_scale=o.channels_scale, conv_dropout=o.conv_dropout,
                        rnn_dropout_out=o.rnn_dropout_out)
 
 
 def loss_fn(pred, target, rot_weight: float):
-    import torch.nn.functional as F
-
     lr = F.mse_loss(pred[..., :3], target[..., :3])
     lt = F.mse_loss(pred[..., 3:], target[..., 3:])
     return lt + rot_weight * lr, lt, lr
 
 
 def make_optimizer(name: str, params, lr: float, wd: float):
-    import torch
-
     name = name.lower()
     if name == "adagrad":
         return torch.optim.Adagrad(params, lr=lr, weight_decay=wd)
@@ -159,8 +159,6 @@ def make_optimizer(name: str, params, lr: float, wd: float):
 
 
 def setup_determinism(seed: int, threads: int):
-    import torch
-
     torch.set_num_threads(max(1, threads))
     torch.manual_seed(seed)
     torch.use_deterministic_algorithms(True, warn_only=True)
@@ -172,8 +170,6 @@ def setup_determinism(seed: int, threads: int):
 def load_checkpoint(path, map_location="cpu", mmap: bool = False) -> dict:
     """A DeepVO checkpoint, loaded weights-only: a file that needs more than tensors and plain values
     (it could run code) is refused with a VOError naming it."""
-    from vo.checkpoint_io import load_plain
-
     path = Path(path)
     if not path.is_file():
         raise VOError(f"checkpoint {path}: no such file")
@@ -184,8 +180,6 @@ def load_checkpoint(path, map_location="cpu", mmap: bool = False) -> dict:
 
 
 def build_model_from_checkpoint(ck: dict, path="checkpoint"):
-    from vo.deepvo.model import DeepVO, ModelConfig
-
     try:
         cfg = ModelConfig(**ck["model_config"])
         model = DeepVO(cfg)
@@ -197,10 +191,6 @@ def build_model_from_checkpoint(ck: dict, path="checkpoint"):
 
 
 def _evaluate(model, ds, batches, device, rot_weight, mean, std):
-    import torch
-
-    from vo.deepvo.data import normalise
-
     model.eval()
     tot = np.zeros(3)
     n = 0
@@ -218,12 +208,6 @@ def _evaluate(model, ds, batches, device, rot_weight, mean, std):
 
 def train(o: TrainOptions) -> dict:
     """Run (or resume) a training; returns a summary dict."""
-    import torch
-    from tqdm import tqdm
-
-    from vo.deepvo.data import WindowDataset, image_stats, index_batches, load_sequence, make_windows
-    from vo.deepvo.model import DeepVO, count_parameters, load_flownet
-
     o.validate()
     lo, hi = o.seq_len
     if not (2 <= lo <= hi):
@@ -269,8 +253,6 @@ def train(o: TrainOptions) -> dict:
         load_flownet(model, o.flownet)
     mean_motion = np.concatenate([q.targets for q in train_seqs]).mean(axis=0)
     if o.init_mean_motion and ck is None:
-        import torch
-
         with torch.no_grad():
             model.head.bias.copy_(torch.as_tensor(mean_motion, dtype=torch.float32))
     model.to(device)
@@ -315,10 +297,13 @@ def train(o: TrainOptions) -> dict:
         tot = np.zeros(3)
         n = 0
         pairs = 0
-        bar = tqdm(idx_batches, desc=f"epoch {epoch}/{o.epochs}", unit="batch", disable=not bars_enabled(o.progress),
+        # a torch DataLoader over the windows; its own generator, so the global torch RNG (dropout)
+        # draws exactly what it drew when batches were collated by hand
+        loader = DataLoader(ds, batch_sampler=idx_batches, collate_fn=stack_items, num_workers=0,
+                            generator=torch.Generator().manual_seed(o.seed))
+        bar = tqdm(loader, desc=f"epoch {epoch}/{o.epochs}", unit="batch", disable=not bars_enabled(o.progress),
                    leave=False, dynamic_ncols=True)
-        for b in bar:
-            x, y = ds.collate(b)
+        for x, y in bar:
             x = _normalise_dev(x, device, mean, std)
             y = y.to(device)
             l, lt, lr = loss_fn(model(x), y, o.rot_weight)
@@ -368,8 +353,6 @@ def train(o: TrainOptions) -> dict:
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
-    import os
-
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         tmp.write_text(text)
@@ -380,6 +363,4 @@ def _write_text_atomic(path: Path, text: str) -> None:
 
 
 def _normalise_dev(x, device, mean, std):
-    from vo.deepvo.data import normalise
-
     return normalise(x.to(device), mean, std)

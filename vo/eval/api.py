@@ -7,6 +7,7 @@ but with the alignment's scale applied to the estimate translations for ``sim3``
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -15,6 +16,7 @@ from vo.eval.align import Alignment, align
 from vo.eval.errors import EvalError
 from vo.eval.kitti_drift import KittiDrift, kitti_drift
 from vo.eval.metrics import APEResult, RPEResult, ape, rpe
+from vo.eval.readers import read_trajectory
 from vo.eval.stats import Stats, compute_stats
 from vo.eval.sync import Association, associate, drop_duplicate_stamps
 from vo.eval.trajectory import Trajectory
@@ -120,8 +122,33 @@ def pair_up(ref: Trajectory, est: Trajectory, opts: EvalOptions):
     return ref, est, None
 
 
-def evaluate(ref: Trajectory, est: Trajectory, opts: EvalOptions | None = None, **kwargs) -> Evaluation:
-    """Evaluate one estimate against a reference. Keyword arguments override EvalOptions fields."""
+def as_trajectory(x, fmt: str = "auto", times=None) -> Trajectory:
+    """A Trajectory as it is, a file path (str or os.PathLike) read with vo.eval.readers.read_trajectory
+    (KITTI, TUM or EuRoC; `times`: a KITTI times.txt), or an (N, 4, 4) / (N, 3, 4) pose array."""
+    if isinstance(x, Trajectory):
+        return x
+    if isinstance(x, (str, os.PathLike)):
+        return read_trajectory(x, fmt, times)
+    a = np.asarray(x, dtype=np.float64)
+    if a.ndim != 3 or a.shape[1:] not in ((4, 4), (3, 4)):
+        raise EvalError(f"expected a Trajectory, a file path or (N, 4, 4) poses, got {type(x).__name__} "
+                        f"of shape {getattr(a, 'shape', '?')}")
+    poses = np.tile(np.eye(4), (len(a), 1, 1))
+    poses[:, :3, :] = a[:, :3, :]
+    return Trajectory(poses)
+
+
+def evaluate(ref, est, opts: EvalOptions | None = None, *, fmt: str = "auto", ref_times=None, est_times=None,
+             **kwargs) -> Evaluation:
+    """Evaluate one estimate against a reference; keyword arguments override EvalOptions fields.
+
+    `ref`, `est`: Trajectory objects, file paths (`fmt` "auto", "kitti", "tum" or "euroc"; a KITTI
+    file's `ref_times`/`est_times` give it timestamps) or (N, 4, 4) pose arrays:
+
+        evaluate("data/poses/00.txt", "est.txt", align="sim3").ate_trans.rmse
+    """
+    ref = as_trajectory(ref, fmt, ref_times)
+    est = as_trajectory(est, fmt, est_times)
     opts = opts or EvalOptions()
     for key, value in kwargs.items():
         if not hasattr(opts, key):

@@ -15,6 +15,7 @@ previous frame saw the surface); those are 0 in the output and True in `InpaintR
 """
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -110,8 +111,6 @@ NEEDS_CKPT = ("ffc", "reproject+ffc")
 
 def get_inpainter(name: str, **kwargs) -> Inpainter:
     """An inpainter by name (see METHODS); kwargs go to its constructor (ckpt=, radius=, n_frames=...)."""
-    import importlib
-
     if name not in _REGISTRY:
         raise InpaintError(f"unknown method {name!r} (choose from {', '.join(METHODS)})")
     mod, cls = _REGISTRY[name]

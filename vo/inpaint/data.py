@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from vo.dataset.encodings import decode_depth
@@ -49,8 +50,6 @@ def load_inputs(data: str | Path, seq: str, image_folder: str = "image_2") -> Se
 
 
 def read_image(path: Path) -> np.ndarray:
-    import cv2
-
     img = cv2.imread(str(path), cv2.IMREAD_COLOR)
     if img is None:
         raise InpaintError(f"{path}: missing or unreadable image")
@@ -58,8 +57,6 @@ def read_image(path: Path) -> np.ndarray:
 
 
 def read_depth(path: Path) -> np.ndarray:
-    import cv2
-
     d = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if d is None or d.ndim != 2:
         raise InpaintError(f"{path}: missing or not a uint16 depth PNG")
@@ -67,8 +64,6 @@ def read_depth(path: Path) -> np.ndarray:
 
 
 def read_mask(path: Path) -> np.ndarray:
-    import cv2
-
     m = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if m is None:
         raise InpaintError(f"{path}: missing or unreadable mask")

@@ -17,9 +17,15 @@ that coarse fill (in our short CPU trainings it stayed at Telea's level; kept fo
 """
 from __future__ import annotations
 
-import numpy as np
+from pathlib import Path
 
+import cv2
+import numpy as np
+import torch
+
+from vo.checkpoint_io import load_plain
 from vo.inpaint.base import Frame, InpaintError, Inpainter
+from vo.inpaint.reproject import ReprojectThen
 
 CKPT_KIND = "vogen-ffc-inpainter"
 CKPT_VERSION = 1
@@ -27,14 +33,7 @@ DEFAULT_CONFIG = {"ngf": 16, "n_down": 3, "n_blocks": 4, "ratio": 0.75, "channel
                   "prefill": "none", "residual": False, "skips": True}
 
 
-def _torch():
-    import torch
-
-    return torch
-
-
 def build_model(config: dict):
-    torch = _torch()
     nn = torch.nn
 
     class FourierUnit(nn.Module):
@@ -119,8 +118,6 @@ def build_model(config: dict):
                     up[-1].bias.zero_()
 
         def _telea(self, img, mask):
-            import cv2
-
             with torch.no_grad():
                 im = (img.detach().permute(0, 2, 3, 1).numpy() * 255).round().clip(0, 255).astype(np.uint8)
                 mk = (mask.detach()[:, 0].numpy() > 0.5).astype(np.uint8) * 255
@@ -170,10 +167,6 @@ def load_checkpoint(path, kind: str = CKPT_KIND, build=None):
     weights-only: a file that needs more than tensors and plain values (it could run code) is refused.
     `build`: config -> model for this kind (default: the FFC's build_model; the segmentation net
     passes its own, so this module never imports segnet)."""
-    from pathlib import Path
-
-    from vo.checkpoint_io import load_plain
-
     p = Path(path)
     if not p.is_file():
         raise InpaintError(f"checkpoint {p} not found")
@@ -197,7 +190,6 @@ def load_checkpoint(path, kind: str = CKPT_KIND, build=None):
 def run_model(model, image_u8: np.ndarray, mask: np.ndarray, flip_average: bool = False) -> np.ndarray:
     """One frame through the network -> (H, W, 3) uint8 prediction (blended). `flip_average`: the mean
     of the prediction and that of the mirrored frame (mirrored back): twice the cost, less variance."""
-    torch = _torch()
     with torch.no_grad():
         x = torch.from_numpy(np.ascontiguousarray(image_u8)).permute(2, 0, 1)[None].float() / 255.0
         m = torch.from_numpy(mask.astype(np.float32))[None, None]
@@ -221,7 +213,7 @@ class FFCInpainter(Inpainter):
             model, _ = load_checkpoint(ckpt)
         self.model = model.eval()
         if threads:
-            _torch().set_num_threads(int(threads))
+            torch.set_num_threads(int(threads))
 
     def _fill(self, holed, mask, frame: Frame):
         return run_model(self.model, holed, mask, self.flip_average), np.zeros_like(mask)
@@ -232,8 +224,6 @@ class ReprojectFFCInpainter(Inpainter):
     needs_geometry = True
 
     def __new__(cls, ckpt=None, model=None, threads=None, flip_average=False, **kwargs):
-        from vo.inpaint.reproject import ReprojectThen
-
         inst = ReprojectThen(FFCInpainter(ckpt=ckpt, model=model, threads=threads, flip_average=flip_average),
                              **kwargs)
         inst.name = "reproject+ffc"

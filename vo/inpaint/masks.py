@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from vo.inpaint.base import InpaintError
@@ -12,8 +13,6 @@ DYNAMIC_TRAIN_IDS = (11, 12, 13, 14, 15, 16, 17, 18)   # person, rider, car, tru
 
 
 def dilate(mask: np.ndarray, px: int) -> np.ndarray:
-    import cv2
-
     if px <= 0:
         return mask.astype(bool)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * px + 1, 2 * px + 1))
@@ -23,8 +22,6 @@ def dilate(mask: np.ndarray, px: int) -> np.ndarray:
 def irregular_mask(h: int, w: int, rng: np.random.Generator, min_times=1, max_times=5, max_width=None,
                    max_len=None, max_angle=4, max_vertex=5) -> np.ndarray:
     """Random brush strokes of connected segments (widths and lengths scale with the image)."""
-    import cv2
-
     s = min(h, w) / 256.0
     max_width = max_width if max_width is not None else max(4, int(40 * s))
     max_len = max_len if max_len is not None else max(8, int(120 * s))
@@ -71,8 +68,6 @@ def training_mask(h: int, w: int, rng: np.random.Generator, max_area=0.5) -> np.
 
 def _actor_shape(h: int, w: int, kind: int) -> np.ndarray:
     """A silhouette (car, van, pedestrian, cyclist) in an (h, w) box."""
-    import cv2
-
     m = np.zeros((h, w), np.uint8)
     if kind in (0, 1):                                     # car / van: body + cabin + wheels
         cabin = 0.45 if kind == 0 else 0.75
@@ -103,8 +98,6 @@ def moving_actor_masks(n_frames: int, h: int, w: int, seed: int, n_actors: int =
     texture moving across the frame (crossing traffic, pedestrians); a share `follow_share` of them
     keep their place in the image (a car driving ahead at our speed: its background is never seen).
     `paint` is the actor's colour, to composite over the clean image (image * ~mask + paint * mask)."""
-    import cv2
-
     rng = np.random.default_rng(seed)
     masks = np.zeros((n_frames, h, w), bool)
     paint = np.zeros((n_frames, h, w, 3), np.uint8)
@@ -158,8 +151,6 @@ class FolderMaskSource(MaskSource):
                                f"--mask-source semantic or segnet)")
 
     def __call__(self, index, image):
-        import cv2
-
         p = self.folder / f"{index:06d}.png"
         m = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
         if m is None:
@@ -181,8 +172,6 @@ class SemanticMaskSource(MaskSource):
             raise InpaintError(f"no semantic folder {self.folder}")
 
     def __call__(self, index, image):
-        import cv2
-
         p = self.folder / f"{index:06d}.png"
         s = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
         if s is None:
@@ -196,12 +185,13 @@ class SegNetMaskSource(MaskSource):
     name = "segnet"
 
     def __init__(self, ckpt: str | Path, threshold: float = 0.85):
-        from vo.inpaint.segnet import load_segnet
+        # not at the top: the network needs torch (the optional `vo` extra), which the other mask
+        # sources, the pipeline and training masks never load
+        from vo.inpaint.segnet import load_segnet, predict_mask
 
         self.model = load_segnet(ckpt)
+        self._predict = predict_mask
         self.threshold = float(threshold)
 
     def __call__(self, index, image):
-        from vo.inpaint.segnet import predict_mask
-
-        return predict_mask(self.model, image, self.threshold)
+        return self._predict(self.model, image, self.threshold)

@@ -3,6 +3,7 @@ whole frame, and the VO-relevant share of ORB matches between consecutive frames
 the true relative pose."""
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 
@@ -30,8 +31,6 @@ def psnr(pred: np.ndarray, truth: np.ndarray, mask: np.ndarray | None = None, pe
 
 def ssim_map(pred: np.ndarray, truth: np.ndarray, peak: float = 255.0) -> np.ndarray:
     """Wang et al. 2004 SSIM, Gaussian window 11 / sigma 1.5, averaged over channels -> (H, W)."""
-    import cv2
-
     x, y = _as_float(pred), _as_float(truth)
     if x.ndim == 2:
         x, y = x[..., None], y[..., None]
@@ -65,15 +64,11 @@ def image_metrics(pred, truth, mask) -> dict:
 
 
 def _orb(nfeatures):
-    import cv2
-
     return cv2.ORB_create(nfeatures=nfeatures, edgeThreshold=15, patchSize=15, fastThreshold=10)
 
 
 def orb_matches(img0, img1, nfeatures: int = 1500):
     """Cross-checked Hamming matches -> (pts0 (M, 2), pts1 (M, 2)) in pixels."""
-    import cv2
-
     orb = _orb(nfeatures)
     g0 = cv2.cvtColor(img0, cv2.COLOR_BGR2GRAY) if img0.ndim == 3 else img0
     g1 = cv2.cvtColor(img1, cv2.COLOR_BGR2GRAY) if img1.ndim == 3 else img1

@@ -13,18 +13,21 @@ vogen.yaml then gains:
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import shutil
 import sys
 import time
 from pathlib import Path
 
+import cv2
 import numpy as np
+from tqdm import tqdm
 
 from vo.inpaint.base import NEEDS_CKPT, Frame, InpaintError, METHODS, get_inpainter
 from vo.inpaint.data import load_inputs, read_depth, read_image
 from vo.inpaint.masks import FolderMaskSource, SegNetMaskSource, SemanticMaskSource, dilate
-from vo.dataset import kitti
+from vo.inpaint.metrics import image_metrics
 from vo.dataset import meta as meta_io
 from vo.dataset.layout import META_FILE
 from vo.dataset.meta import sha256_file
@@ -60,8 +63,6 @@ def _sha256_bytes(data: bytes) -> str:
 def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0, mask_source: str = "auto",
                      seg_ckpt=None, n_frames: int = 10, radius: float = 3.0, threads: int = 1,
                      metrics: bool = False, progress: bool = True, seg_threshold: float = 0.85) -> dict:
-    import cv2
-
     if method not in METHODS:
         raise InpaintError(f"unknown method {method!r} (choose from {', '.join(METHODS)})")
     if method in NEEDS_CKPT and ckpt is None:
@@ -72,7 +73,7 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
     masks, source = make_mask_source(info, mask_source, seg_ckpt, seg_threshold)
     kwargs = {"radius": radius, "n_frames": n_frames}
     if method in NEEDS_CKPT:
-        import torch
+        import torch  # not at the top: torch is the optional `vo` extra; telea, ns and reproject run without it
 
         torch.set_num_threads(max(1, threads))
         kwargs["ckpt"] = ckpt
@@ -102,8 +103,6 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
     t0 = time.perf_counter()
     bar = None
     if progress:
-        from tqdm import tqdm
-
         bar = tqdm(total=info.frames, desc=f"inpaint {seq} {method}", unit="frame")
     try:
         for i in range(info.frames):
@@ -125,8 +124,6 @@ def inpaint_sequence(data, seq: str, method: str, ckpt=None, dilate_px: int = 0,
             unknown_px += int(r.unknown.sum())
             mask_px += int(m.sum())
             if metrics and bg_dir.is_dir() and m.any():
-                from vo.inpaint.metrics import image_metrics
-
                 stats.append(image_metrics(r.image, read_image(bg_dir / f"{i:06d}.png"), m))
             if bar is not None:
                 bar.update(1)
@@ -167,8 +164,6 @@ MAX_HISTORY = 100          # --history: reproject keeps this many frames (image 
 
 def _check_options(dilate_px, radius, n_frames, threads, seg_threshold) -> None:
     """Refuse NaN/inf and out-of-range options before anything is read or written."""
-    import math
-
     def whole(name, v, lo, hi=None):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or (hi is not None and v > hi):
             raise InpaintError(f"{name} {v}: must be a whole number " +

@@ -16,15 +16,16 @@ from __future__ import annotations
 
 from collections import deque
 
+import cv2
 import numpy as np
 
 from vo.inpaint.base import Frame, Inpainter
+from vo.inpaint.classical import TeleaInpainter
+from vo.warp import backproject
 
 
 def _splat_depth(hist, T_w_cur: np.ndarray, K: np.ndarray, need: np.ndarray) -> np.ndarray:
     """Z-buffered depth of the history's static points in the current view, at `need` pixels."""
-    import cv2
-
     h, w = need.shape
     ys, xs = np.nonzero(need)
     y0, y1, x0, x1 = ys.min() - 1, ys.max() + 2, xs.min() - 1, xs.max() + 2     # the hole's box
@@ -75,8 +76,6 @@ def warp_pixels(src, src_depth, ys, xs, z, K, T_src_dst, depth_tol=0.05):
     """`vo.warp.inverse_warp` restricted to the dst pixels (ys, xs) with depths z: the same maths
     (pinhole, integer pixel = centre, bilinear colour, nearest-depth relative z-test), on a subset.
     Returns (colours (n, 3), valid (n,))."""
-    import cv2
-
     h, w = src_depth.shape
     x = (xs - K[0, 2]) / K[0, 0] * z
     y = (ys - K[1, 2]) / K[1, 1] * z
@@ -109,8 +108,6 @@ class ReprojectInpainter(Inpainter):
         self.history.clear()
 
     def _observe(self, frame: Frame, mask: np.ndarray) -> None:
-        import cv2
-
         if self.n_frames <= 0:
             return
         d = frame.depth.astype(np.float32).copy()
@@ -119,8 +116,6 @@ class ReprojectInpainter(Inpainter):
         # the hole and a 1-pixel ring: bilinear samples must not mix in actor colours
         ring = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
         d[ring] = 0.0
-        from vo.warp import backproject
-
         pts = backproject(d, np.asarray(frame.K, np.float64))[d > 0].astype(np.float32)
         self.history.appendleft((frame.image.copy(), d, np.asarray(frame.pose, np.float64), pts))
 
@@ -175,6 +170,4 @@ class ReprojectTeleaInpainter(ReprojectThen):
     name = "reproject+telea"
 
     def __init__(self, radius: float = 3.0, **kwargs):
-        from vo.inpaint.classical import TeleaInpainter
-
         super().__init__(TeleaInpainter(radius=radius), **kwargs)

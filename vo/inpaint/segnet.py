@@ -6,13 +6,15 @@ pixel, "dynamic class" (Cityscapes trainIds 11-18)."""
 from __future__ import annotations
 
 import numpy as np
+import torch
+
+from vo.inpaint.ffc import load_checkpoint
 
 SEG_KIND = "vogen-dynamic-segnet"
 SEG_DEFAULT_CONFIG = {"width": 16, "channel_order": "bgr"}
 
 
 def build_segnet(config: dict):
-    import torch
     nn = torch.nn
 
     def block(a, b):
@@ -45,15 +47,11 @@ def build_segnet(config: dict):
 
 
 def load_segnet(path):
-    from vo.inpaint.ffc import load_checkpoint
-
     model, _ = load_checkpoint(path, kind=SEG_KIND, build=build_segnet)
     return model
 
 
 def predict_mask(model, image_u8: np.ndarray, threshold: float = 0.5) -> np.ndarray:
-    import torch
-
     with torch.no_grad():
         x = torch.from_numpy(np.ascontiguousarray(image_u8)).permute(2, 0, 1)[None].float() / 255.0
         p = torch.sigmoid(model(x))[0, 0].numpy()

@@ -15,15 +15,23 @@ weights as an uninterrupted one.
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+import cv2
 import numpy as np
+import torch
+from tqdm import tqdm
 
 from vo.checkpoint_io import load_plain, plain, save_atomic
 from vo.inpaint.base import InpaintError
+from vo.inpaint.data import load_inputs, read_image, read_mask
+from vo.inpaint.ffc import CKPT_KIND, CKPT_VERSION, DEFAULT_CONFIG, build_model, load_checkpoint
 from vo.inpaint.masks import DYNAMIC_TRAIN_IDS, _actor_shape, dilate, training_mask
+from vo.inpaint.pipeline import MAX_DILATE_PX      # the bound of `vogen inpaint --dilate`
+from vo.inpaint.segnet import SEG_DEFAULT_CONFIG, SEG_KIND, build_segnet
 
 
 @dataclass
@@ -45,8 +53,6 @@ class TrainArgs:
 
 
 def _load_sequences(data, sequences, model: str):
-    from vo.inpaint.data import load_inputs, read_image, read_mask
-
     frames = []
     for seq in sequences:
         info = load_inputs(data, seq)
@@ -66,8 +72,6 @@ def _load_sequences(data, sequences, model: str):
                 rec["background"] = img if np.array_equal(bg, img) else bg
                 rec["actor"] = m
             else:
-                import cv2
-
                 s = cv2.imread(str(info.path("semantic_2", i)), cv2.IMREAD_UNCHANGED)
                 if s is None:
                     raise InpaintError(f"{info.path('semantic_2', i)}: missing or unreadable")
@@ -158,8 +162,6 @@ def sample_seg(rng, frames, a: TrainArgs):
 
 
 def _to_t(imgs):
-    import torch
-
     return torch.from_numpy(np.ascontiguousarray(imgs)).permute(0, 3, 1, 2).float() / 255.0
 
 
@@ -178,8 +180,6 @@ def ffc_loss(pred, target, mask):
 
 
 def seg_loss(logits, target):
-    import torch
-
     t = target.float()
     pos = t.mean().clamp(1e-3, 0.5)
     bce = torch.nn.functional.binary_cross_entropy_with_logits(logits, t, pos_weight=(1 - pos) / pos)
@@ -199,8 +199,6 @@ def _val_set(frames, a: TrainArgs, seed):
 
 def _validate(model, val, a: TrainArgs) -> float:
     """FFC: PSNR inside the holes (dB); segnet: IoU of the dynamic class.  Higher is better."""
-    import torch
-
     model.eval()
     with torch.no_grad():
         if a.model == "ffc":
@@ -230,10 +228,6 @@ def _comparable(d: dict) -> dict:
 
 def _check_args(a: TrainArgs) -> None:
     """Refuse NaN/inf and out-of-range options before anything is read or written."""
-    import math
-
-    from vo.inpaint.pipeline import MAX_DILATE_PX      # the bound of `vogen inpaint --dilate`
-
     def num(name, v, lo, hi=None, lo_open=False):
         x = float(v)
         if not math.isfinite(x) or (x <= lo if lo_open else x < lo) or (hi is not None and x > hi):
@@ -260,11 +254,6 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
 
     `stop_at` / `time_budget_s` end this call early (after a checkpoint), as an interruption would;
     the schedule still follows `args.steps`, so --resume later continues the same run."""
-    import torch
-
-    from vo.inpaint.ffc import CKPT_KIND, CKPT_VERSION, DEFAULT_CONFIG, build_model
-    from vo.inpaint.segnet import SEG_DEFAULT_CONFIG, SEG_KIND, build_segnet
-
     if args.model not in ("ffc", "segnet"):
         raise InpaintError(f"unknown model {args.model!r} (ffc or segnet)")
     if not sequences:
@@ -307,8 +296,6 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
     opt = torch.optim.Adam(model.parameters(), lr=args.lr, betas=(0.9, 0.99))
     step, best, history = 0, -np.inf, []
     if args.init and not resume:
-        from vo.inpaint.ffc import load_checkpoint
-
         init_model, init_ck = load_checkpoint(args.init, kind=kind,
                                               build=build_model if args.model == "ffc" else build_segnet)
         if init_ck.get("config") != args.config:
@@ -344,8 +331,6 @@ def train(data, sequences, out, args: TrainArgs, resume: bool = False, progress:
 
     bar = None
     if progress:
-        from tqdm import tqdm
-
         bar = tqdm(total=args.steps, initial=step, desc=f"train {args.model}", unit="step")
     t0 = time.perf_counter()
     losses = []

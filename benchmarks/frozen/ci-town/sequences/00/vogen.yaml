@@ -93,13 +93,27 @@ encodings: {image_2: png rgb8 sRGB, image_3: png rgb8 sRGB, depth_2: 'png uint16
     = no depth', instance_2: 'png uint16 instance id, 0 = stuff, stable across frames', semantic_2: 'png
     uint8 Cityscapes trainId, 10 = sky, 255 = void', mask_2: 'png uint8 255 = dynamic actor, 0 = static',
   background_2: 'png rgb8 sRGB, dynamic actors removed', background_depth_2: 'png uint16 z-depth metres*256,
-    dynamic actors removed'}
+    dynamic actors removed', flow_2: 'png uint16x3 KITTI flow, frame t -> t+1 at the pixels of frame t:
+    R = u*64 + 2^15, G = v*64 + 2^15 (px), B = valid 1/0 (OpenCV order B,G,R); u, v wherever depth_2 >
+    0 (KITTI occ), valid = 1 where the point is seen at t+1 (KITTI noc): 0 where depth_2 = 0, outside
+    frame t+1, occluded (depth at t+1 off by > max(0.05 m, 1 %)), u or v outside -512..511.98 px, and
+    the whole last frame', flow_2_back: 'png uint16x3 KITTI flow, frame t -> t-1 at the pixels of frame
+    t, as flow_2; the whole first frame invalid', flow_3: 'png uint16x3 KITTI flow of image_3, frame t
+    -> t+1, as flow_2 (from image_3''s own depth)', disp_2: 'png uint16 KITTI disparity d*256, image_2
+    -> image_3: d = fx * baseline_m / depth px, u_right = u - d, wherever depth_2 > 0; 0 = no depth or
+    d > 255.99 px'}
 poses_file: ../../poses/00.txt
 sha256: {background_2/000000.png: 6ce5b314a39d4868fb1d96e12ff3567cf1d8d05e4775d55f966e8211dd0793fa, background_2/000001.png: 853b6ba682bb4224dabb9e32a785afdbe9ff08dd67928dde49484ddef74f5ae1,
   background_2/000002.png: 74261e72513ef8ac1e521f023c723e0717abe28bbd5d2f792fe24bb398f6f39b, background_depth_2/000000.png: 5868711d4f73ce2a51599dc0bae73efc726c78848000243b8ab9c8e7f74bf6a4,
   background_depth_2/000001.png: 7c093f52760f3f6aea1e26a5502cac862009d1e621089f2fbc21efc46516cfbc, background_depth_2/000002.png: a1569c5bee2548184600cb2b42dca42e17f88bdf987f1fe878c8b52a8ab82d3b,
   calib.txt: 6ab1dd129511abbc1eec2851f8714ada66c96166dd99a7b82622ad1c3f6767d6, depth_2/000000.png: 260d9a08e058e4a5ec11998fd393d84193101f2d9e77a9e66b8c19d5f66b7c35,
   depth_2/000001.png: 955b34504898a4530978a5d5c54a2fd30559def52ca2231ca67bceb8bcd1ceee, depth_2/000002.png: 612dab9251ff7481361ac78f660d9d047ee6e8204851888297c0997ab06f84a0,
+  disp_2/000000.png: c3ae8ada8e264d779835d4246b2dade0235b79546f002cbd31f984d5e36885fd, disp_2/000001.png: 960e90561a936d35c13201ddef34db0be48eb0f2b45c7f6a8bd6b00da62c7739,
+  disp_2/000002.png: b25d14d0297af961c388772f1f12c88991a3588d3ff7f3332cf3b70f2ce4b556, flow_2/000000.png: efde54ce78de43ab3b1a8643047709f0d5ecd41f4e8b9b08b32dc85f0e7d1235,
+  flow_2/000001.png: a1d9884353bca5ac4a8f2c77e9be751398f0ddb98d5a5c1bc41bc1bdcff10a2f, flow_2/000002.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3,
+  flow_2_back/000000.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3, flow_2_back/000001.png: 7e944421905cbbedc79a5a197dbcec902d0745839973e2c70601d6029fdc8c3c,
+  flow_2_back/000002.png: ea5cd8c70508f302997e50fd7ee0cca2e998d04cbb623e67da80f913fce4929f, flow_3/000000.png: 5e7df145c5557ec82ea6b311801f6bb5e1449a3145aede8147c80a2ea88916e7,
+  flow_3/000001.png: 266d39a1c575d3b50511f703b77f672a7f5d78811dc98d67b27d517e9b2c67be, flow_3/000002.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3,
   image_2/000000.png: 1fdf95e5e857e4ae2abf2637761aebd38c4b9a285a87f308c9562612113d3e50, image_2/000001.png: a3f81de23582fe1f54a673cff5b25ca8b21f5726b19fbdefb3270e67497d3f4d,
   image_2/000002.png: 5cfd81b6223837cde071ae64a5d4bc78443f32d975059859f38044d1c8a366cd, image_3/000000.png: 606f079360ca2275232ab3195eb769217dc5d2b347e60d200ea5e8e8e2a2f35b,
   image_3/000001.png: 20da336199375d340cc30abcc91457fce306b9c860aa4ff383907a0f05c4189a, image_3/000002.png: 582ee4b0915e1ed980a55276f4525b172c273174321db8c7277e11fe4d644d78,

@@ -89,7 +89,15 @@ encodings: {image_2: png rgb8 sRGB, image_3: png rgb8 sRGB, depth_2: 'png uint16
     = no depth', instance_2: 'png uint16 instance id, 0 = stuff, stable across frames', semantic_2: 'png
     uint8 Cityscapes trainId, 10 = sky, 255 = void', mask_2: 'png uint8 255 = dynamic actor, 0 = static',
   background_2: 'png rgb8 sRGB, dynamic actors removed', background_depth_2: 'png uint16 z-depth metres*256,
-    dynamic actors removed'}
+    dynamic actors removed', flow_2: 'png uint16x3 KITTI flow, frame t -> t+1 at the pixels of frame t:
+    R = u*64 + 2^15, G = v*64 + 2^15 (px), B = valid 1/0 (OpenCV order B,G,R); u, v wherever depth_2 >
+    0 (KITTI occ), valid = 1 where the point is seen at t+1 (KITTI noc): 0 where depth_2 = 0, outside
+    frame t+1, occluded (depth at t+1 off by > max(0.05 m, 1 %)), u or v outside -512..511.98 px, and
+    the whole last frame', flow_2_back: 'png uint16x3 KITTI flow, frame t -> t-1 at the pixels of frame
+    t, as flow_2; the whole first frame invalid', flow_3: 'png uint16x3 KITTI flow of image_3, frame t
+    -> t+1, as flow_2 (from image_3''s own depth)', disp_2: 'png uint16 KITTI disparity d*256, image_2
+    -> image_3: d = fx * baseline_m / depth px, u_right = u - d, wherever depth_2 > 0; 0 = no depth or
+    d > 255.99 px'}
 poses_file: ../../poses/00.txt
 sha256: {background_2/000000.png: f12db40d9f13d2c57e3985be3461383df3bd13c592bae2dc9a3355526c666647, background_2/000001.png: 8748c018849e5b677459a5d9b61335ed752197e863714a2a96432024bcb72226,
   background_2/000002.png: 8ece62728fb1cab1e59977680b089a8140eb809f47148903ad421c07b2757361, background_2/000003.png: 119ea07a10b22817d324020101d258d99c185896bb7c64c225e73a5aa1aca6a8,
@@ -99,6 +107,16 @@ sha256: {background_2/000000.png: f12db40d9f13d2c57e3985be3461383df3bd13c592bae2
   calib.txt: 6ab1dd129511abbc1eec2851f8714ada66c96166dd99a7b82622ad1c3f6767d6, depth_2/000000.png: ef544e7c32690573c7055111573ed77e2e9c63312bf66e5bf151fde4d9130e76,
   depth_2/000001.png: 201674863ddf6388156beafad4f2d3a6b96b74915ee98300e3d3773017b5896a, depth_2/000002.png: c42b35104b8d73003c24e246aa939c414be0e03d95af5c3aa24174c64a2b72e9,
   depth_2/000003.png: 6b69ad270a3216fce659b08b53b2169eee2163dcab5d1fe43ac28bdd1411775c, depth_2/000004.png: 961d4e24895c49fbcbf72ec187a2bcec0e65518f00df10b206113047c70e3463,
+  disp_2/000000.png: b64c600137d74a2bb7aba02892d302119ba78f7fbd166275ac855502680ee715, disp_2/000001.png: 30578f9b61d61268877bc40fb1ce33d3b10cae813709a085115fbc35d6b80da2,
+  disp_2/000002.png: 2ca2a0f0ce8df5fcadfec0008e6a5d4c4e44ace64e99413e6d2d5685613ae2ec, disp_2/000003.png: 508632c7dc0da9a185ac9a163a5df84ab8462cba4467f8700fc84a4ab6dbd06b,
+  disp_2/000004.png: e85d075a84c9e2725f10206f9cec17b7244bc9a867b6dece57dfff328af7bc65, flow_2/000000.png: 7c2e680af34da1e5dcf6e93cd74ed7edfae4f527c4f0352f4ca610623a086011,
+  flow_2/000001.png: 8fdd559092096b44e05b9d2848f4375c07e797901db8dd4c1c4167532118e215, flow_2/000002.png: 787d8fc211eee31841b3247878692f794192061967e100817271348dff0ff835,
+  flow_2/000003.png: ef4d7ae2a4a07e57eb73758f8198f4d91e5a9ed69c56afda88d5b380f15e4f75, flow_2/000004.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3,
+  flow_2_back/000000.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3, flow_2_back/000001.png: d78dd82ff0ecf03ae6cb7d6578365ff01e01b20db13d154d6a589fdc46f0493d,
+  flow_2_back/000002.png: 08ab30fbd243e77e903d86dbe6fbcef317197711a07cc5c9445a84ad101e757f, flow_2_back/000003.png: bf6b7c710d46bfb660601c4a33df69689e646aef11c68d344b6e69a22ed9bd8b,
+  flow_2_back/000004.png: 6c7e25065f89fe77f06eab5d45fa361b6db3cd99279878a8ee2cd31632577240, flow_3/000000.png: 145eb9a2f531e5b7a6d7c4c46573988ace2ccc5a971f5967b4380e975b4ca16e,
+  flow_3/000001.png: 9bdb7225fb59a2cec8ebe745ab7b59f1bc8280d1942f4bbb43e7e6b0719a2316, flow_3/000002.png: 0477f7adaedda63ca73c185994bee2717d8a517d7e27089f8cbe2bae10946d00,
+  flow_3/000003.png: a6044fedb06f6bcdf3c04604c76f31cf8af4a4c1d247d475409a9bceb534cd8b, flow_3/000004.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3,
   image_2/000000.png: df4466f7337d8a2646003721f8f28373e081d3098724ffcef564e5c2bea52e86, image_2/000001.png: 02a533b38b5c035f354013f3cc5e2e8ab3c90b9b92ecc234e979f056228721ca,
   image_2/000002.png: 96b3ae646f66a98b3af5b521c997c38abff4cc1af97d3021efbdf3d43fcb1238, image_2/000003.png: 7d3994da0a2c369f34baed12c2d3b46c8800ff9a63a4cecb604879998362d7df,
   image_2/000004.png: 58ba7b5db5d855570ff6f252144aa1a3cda98e2874271f4d6c52e1f4f0982258, image_3/000000.png: c7cf8669847a4cf8a35c5cb3dd1dc3cd92bab871bbd9ca7c844978dc57d5f86c,

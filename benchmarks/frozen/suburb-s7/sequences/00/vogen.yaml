@@ -87,7 +87,15 @@ encodings: {image_2: png rgb8 sRGB, image_3: png rgb8 sRGB, depth_2: 'png uint16
     = no depth', instance_2: 'png uint16 instance id, 0 = stuff, stable across frames', semantic_2: 'png
     uint8 Cityscapes trainId, 10 = sky, 255 = void', mask_2: 'png uint8 255 = dynamic actor, 0 = static',
   background_2: 'png rgb8 sRGB, dynamic actors removed', background_depth_2: 'png uint16 z-depth metres*256,
-    dynamic actors removed'}
+    dynamic actors removed', flow_2: 'png uint16x3 KITTI flow, frame t -> t+1 at the pixels of frame t:
+    R = u*64 + 2^15, G = v*64 + 2^15 (px), B = valid 1/0 (OpenCV order B,G,R); u, v wherever depth_2 >
+    0 (KITTI occ), valid = 1 where the point is seen at t+1 (KITTI noc): 0 where depth_2 = 0, outside
+    frame t+1, occluded (depth at t+1 off by > max(0.05 m, 1 %)), u or v outside -512..511.98 px, and
+    the whole last frame', flow_2_back: 'png uint16x3 KITTI flow, frame t -> t-1 at the pixels of frame
+    t, as flow_2; the whole first frame invalid', flow_3: 'png uint16x3 KITTI flow of image_3, frame t
+    -> t+1, as flow_2 (from image_3''s own depth)', disp_2: 'png uint16 KITTI disparity d*256, image_2
+    -> image_3: d = fx * baseline_m / depth px, u_right = u - d, wherever depth_2 > 0; 0 = no depth or
+    d > 255.99 px'}
 poses_file: ../../poses/00.txt
 sha256: {background_2/000000.png: 86a9409a616a283b5ac58e6f6f2bca579c0be687b67dac724027577074a874b9, background_2/000001.png: 6cf752a9eb4cb8afdef6d75a385f8d3228d79c9799434c6720b6407cbcaea474,
   background_2/000002.png: 6dc78ab6db4a5730b7eccde5da85c45516adecabd331b7e2a237595cc2b9510a, background_2/000003.png: 3f4c4dedb9e597432f3c095eca2e9527ac97a6421c6ec9c6ef993b5154842276,
@@ -97,6 +105,16 @@ sha256: {background_2/000000.png: 86a9409a616a283b5ac58e6f6f2bca579c0be687b67dac
   calib.txt: 6ab1dd129511abbc1eec2851f8714ada66c96166dd99a7b82622ad1c3f6767d6, depth_2/000000.png: fae38f7e2ca9ce39a4b883a770b9bbab8a188d262b6349a84afc8f406d705715,
   depth_2/000001.png: 4e67619fa820eb27699bf57a7f25249b4e9a7d93a93265152b95a7653a40d422, depth_2/000002.png: 079e2313e17308c9c4cfb0b12c3ea4a35354961078a61de65bcadc108e684ba4,
   depth_2/000003.png: 03f4cf1a4b66a12ce75c95c6d85224f4550dde5a7057ec6662754ac33cbe05a8, depth_2/000004.png: f6018712ac1cb0839c7a1f5d36086c25157427282bd3d2a2262430ff3c87002e,
+  disp_2/000000.png: 9198b826dd8377bed4b2c55bc1564236b7ff1db6463fcfee1b87381a73b80b00, disp_2/000001.png: 5d8681de89d1d02de3d15c799a6464010775a603d0e12252dc4c4b47848d8c6e,
+  disp_2/000002.png: 6b321d1e558e791f232cf47006b5c93d00022615cc2090c8ddf19e85daadf3f3, disp_2/000003.png: 674e870f41d99e857e12407523747731061a4c3d4342265887dd5c5d43d95333,
+  disp_2/000004.png: 566425ae2860e2e0b095f0afbb75655d79ee8dc59d93d8cd71d76ab482dd8167, flow_2/000000.png: e32da2fe52d80d5c478d42793ba617a133f48e654b422b5bcbcfb3600864dd6c,
+  flow_2/000001.png: 0f8a92f8297dbd84b7621cc3028bef27361f4c9ea55d9c1ac12a1839ce6b00d8, flow_2/000002.png: 9fb2599c5b92675d3b0fb570ae9a9a0898045bcde468510f44fb2bc10d28ef6a,
+  flow_2/000003.png: 26a1f0f546de3ecc2249b90270dbde07d2f5123be8c4ecb0afae7574ba1ff09b, flow_2/000004.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3,
+  flow_2_back/000000.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3, flow_2_back/000001.png: ad77ff8e29b3def6ab6adf7d7d6cf3312078b3ea7555eef2e02d913f0a16b7c9,
+  flow_2_back/000002.png: 261e3639dfd5e95f83f7e18de7ea2dc20a0573a76fbad174a352b0dd6c59ce59, flow_2_back/000003.png: f3df5ad16ef1fd1af143482c5941f2c70db722427d89a4ce69b3275f5abe0596,
+  flow_2_back/000004.png: ca729adac1adde9fd621cc36941e84436d0306bacbf3ac4c6f0ad61c84e72438, flow_3/000000.png: b42a707174b0f7f1cbc4917cba0f3837fb138a79c39b39825b097bf395172692,
+  flow_3/000001.png: a975ebc61b9be160317458e2194cec5d699d0b9cd892809462c8c80002ca2226, flow_3/000002.png: 5204c0f01fc161c5841ceeda12d42015c90d16d3c3978d58fa1145e8b1c381ee,
+  flow_3/000003.png: 8edcc50624b319e34c0f585b4e831e7a1e0f867f970513a385ae9f9cf7b57af9, flow_3/000004.png: b24a95b2dae9e99f0cd705c5169204896591f604cbcd3ed29dfe2ae8600ea8e3,
   image_2/000000.png: c20ce7d6baa1deb5967f55b2a6d7ba17fafed9b1d73be79d3f4643c989256367, image_2/000001.png: e8255d6e2b8ee125cf592d02e81d5e9f32e0df8f67c4c171009b2f42af588778,
   image_2/000002.png: 8b5f8825f3a781e22fe7658f414f8b66bc3fba5b76ca0ed96b45e245f61e498e, image_2/000003.png: e4312775afff0338fac65228928ea9b2917423636aafce24178e65f894595d7e,
   image_2/000004.png: 7624e959cce2cfe69ea55fd255928df77fd0b94329945379dde7713745e936f6, image_3/000000.png: e3fa2f6bc040e7c45139121027b592472f606da9944be37b2235c2ca587ef937,
