@@ -61,9 +61,10 @@ def object_lines(frame: int, objects, T_world_cam: np.ndarray, K: np.ndarray, in
 
 def parked_cars(world) -> list[tuple]:
     """(instance id, x, y, yaw, L, W, H, z0) of the world's parked cars (`World.parked_cars`, as the
-    layout placed them), by instance id. The box is symmetric, so its yaw is given folded into
-    [-pi/2, pi/2) (rotation_y in objects.txt has always been given so; the heading is in the record)."""
-    return [(c.instance, c.x, c.y, (c.yaw + math.pi / 2) % math.pi - math.pi / 2, c.length_m, c.width_m,
+    layout placed them), by instance id. yaw is the car's true heading in [-pi, pi), as for moving cars
+    (KITTI's rotation_y is a heading, not a box angle; earlier versions folded it into [-pi/2, pi/2),
+    which turned half the parked cars around)."""
+    return [(c.instance, c.x, c.y, (c.yaw + math.pi) % (2 * math.pi) - math.pi, c.length_m, c.width_m,
              c.height_m, c.z0) for c in sorted(world.parked_cars, key=lambda c: c.instance)]
 
 
