@@ -19,8 +19,9 @@ from generator.preview import encode_png_rgb, mosaic, preview_indices, preview_r
 from generator.provenance import provenance
 from generator.render import Renderer, configure_gl
 from generator.simulation import SimulationInputError, check_step_budget, resolve_params, simulate_ego
+from generator.roughness import road_ground
 from generator.traffic import (OBJECTS_HEADER, TrafficInputError, TrafficScene, default_level, object_lines,
-                               parked_cars, parked_objects, road_ground)
+                               parked_cars, parked_objects)
 from generator.weather.sequence import SequenceWeather, roundtrip_poses
 from generator.weather.spec import build_spec
 from generator.writer import SequenceWriter, prepare_output

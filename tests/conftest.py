@@ -18,6 +18,17 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
 _E2E = Path(__file__).resolve().parent / "e2e"
 
 
+@pytest.fixture(scope="module")
+def one_torch_thread():
+    """torch on one thread for a module's tests (small models: threads only add contention), restored after."""
+    import torch
+
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if _E2E in Path(str(item.fspath)).resolve().parents:

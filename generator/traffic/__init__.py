@@ -29,11 +29,10 @@ Everything random draws from `stream(seed, "traffic")` only.
 Modules, bottom up: `params` (the numbers, the error type), `geometry`, `zones`, `lanes`, `agents`,
 `sim` (TrafficSim), `ego` (EgoCoupling), `hooks` (TrafficRun: the simulate_ego hooks), `labels`
 (objects.txt), `scene` (TrafficScene: what the pipeline uses). This package re-exports their public
-names, and `road_ground` (generator.roughness) for the pipeline.
+names.
 """
 from __future__ import annotations
 
-from generator.roughness import road_ground
 from generator.traffic.agents import Mover
 from generator.traffic.ego import EgoBody, EgoCoupling
 from generator.traffic.geometry import box_corners, boxes_overlap
@@ -47,5 +46,4 @@ from generator.traffic.zones import Zone
 
 __all__ = ["EgoBody", "EgoCoupling", "FULL_DENSITY", "KITTI_CLASS", "LaneNetwork", "Mover", "OBJECTS_HEADER",
            "PRESET_DEFAULT_TRAFFIC", "Seg", "TrafficInputError", "TrafficRun", "TrafficScene", "TrafficSim", "Zone",
-           "box_corners", "boxes_overlap", "default_level", "object_lines", "parked_cars", "parked_objects",
-           "road_ground"]
+           "box_corners", "boxes_overlap", "default_level", "object_lines", "parked_cars", "parked_objects"]

@@ -13,14 +13,7 @@ from vo.inpaint.masks import irregular_mask, moving_actor_masks, training_mask
 TINY = {"ngf": 8, "n_down": 2, "n_blocks": 1, "ratio": 0.75, "channel_order": "bgr"}
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _one_thread():
-    import torch
-
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 @pytest.fixture(scope="module")

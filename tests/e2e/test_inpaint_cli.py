@@ -15,14 +15,7 @@ from generator.cli import main
 TINY = ["--ngf", "8", "--blocks", "1", "--crop", "32x48", "--batch", "2"]
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _one_thread():
-    import torch
-
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def vogen(args):

@@ -138,7 +138,7 @@ def test_every_user_error_has_the_one_root():
     from vo.deepvo.errors import VOError
     from vo.eval.errors import EvalError
     from vo.inpaint.base import InpaintError
-    from vo.tools.readers import TrajectoryFormatError
+    from vo.eval.readers import TrajectoryFormatError
     from vo.dataset.kitti import KittiFormatError
     from scenes.presets import PresetError
 

@@ -12,7 +12,7 @@ from eval_gen import drifting, make_gt, transformed, write_kitti
 from vo.eval import Trajectory, compute_stats, evaluate, pairs_by_frames, pairs_by_path
 from vo.eval.errors import EvalError
 from vo.se3 import project_so3, rotation_angle
-from vo.tools.readers import TrajectoryFormatError, read_euroc, read_trajectory, read_tum
+from vo.eval.readers import TrajectoryFormatError, read_euroc, read_trajectory, read_tum
 
 
 def test_statistics_conventions():

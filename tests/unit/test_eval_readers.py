@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from eval_gen import make_gt, noisy, write_kitti, write_tum
 from generator.cli import main
-from vo.tools.readers import TrajectoryFormatError, detect_format, read_trajectory
+from vo.eval.readers import TrajectoryFormatError, detect_format, read_trajectory
 
 STAMP0 = 1305031102.175304          # TUM fr1 style: seconds since 1970
 

@@ -1,7 +1,7 @@
 """Trajectory readers for TUM and EuRoC files, and KITTI through vo.dataset.kitti (the one KITTI module).
 
-Part of vo.eval (no click, no CLI), so `vo.eval.evaluate` accepts file paths; vo.tools.readers, where
-they lived, re-exports them for the `vogen eval` command.
+Part of vo.eval (no click, no CLI), so `vo.eval.evaluate` accepts file paths; `vogen eval` reads its
+files here too.
 
 Every reader is strict and returns a vo.eval.Trajectory whose ``lines`` are the 1-based file lines,
 so later checks (unsorted stamps, invalid rotations) can name them too.  Errors are

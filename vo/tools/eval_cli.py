@@ -1,6 +1,6 @@
 """`vogen eval GT EST [EST ...]`: ATE, RPE and KITTI drift, as a table or JSON, with plots.
 
-Thin: parse options, read files (vo.tools.readers), call vo.eval.evaluate, print.  Heavy modules
+Thin: parse options, read files (vo.eval.readers), call vo.eval.evaluate, print.  Heavy modules
 (numpy, scipy, matplotlib) are imported inside the command, so `--help` answers at once.  Every
 expected failure (bad file, bad option, degenerate input) is one line on stderr and exit status 2.
 """
@@ -167,7 +167,7 @@ def _run(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_d
 
     from vo.eval import EvalOptions, evaluate
     from vo.eval.errors import EvalError
-    from vo.tools.readers import read_trajectory
+    from vo.eval.readers import read_trajectory
 
     _check_options(rpe_delta, rpe_unit, align_method, align_first, max_diff, offset)
     labels = _labels(estimates)
@@ -212,7 +212,7 @@ def _run(gt, estimates, fmt, est_format, times, align_method, align_first, rpe_d
 def _is_kitti(path, fmt) -> bool:
     if fmt == "kitti":
         return True
-    from vo.tools.readers import detect_format
+    from vo.eval.readers import detect_format
 
     return detect_format(path) == "kitti"
 
